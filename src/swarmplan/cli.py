@@ -1,0 +1,58 @@
+"""The ``swarmplan`` command line: ``main(argv)`` dispatches to the modules in ``commands/``.
+
+Exit status: 0 on success, 1 when the job is impossible (:class:`InfeasibleError`), 2 on bad
+input (:class:`InputError`, or a usage error). Errors print one line on stderr, never a traceback.
+Each sub-command lives in ``swarmplan/commands/<name>.py`` with ``register(subparsers)``; heavy
+optional parts (viewer, browser, Dask) are imported only by the command that needs them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import sys
+from collections.abc import Sequence
+
+from swarmplan import __version__
+from swarmplan.errors import SwarmplanError
+
+COMMANDS = ("urdf", "check", "fk", "collide", "order", "study", "ik", "plan", "view")
+"""Sub-commands, in the order ``--help`` lists them."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser with every available sub-command."""
+    parser = argparse.ArgumentParser(
+        prog="swarmplan",
+        description="Plan robot-arm tasks: order targets (MACO), solve IK (QPSO), check the arm.",
+    )
+    parser.add_argument("--version", action="version", version=f"swarmplan {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMANDS:
+        module_name = f"swarmplan.commands.{name}"
+        if importlib.util.find_spec(module_name) is None:
+            continue
+        importlib.import_module(module_name).register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line and return its exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except SwarmplanError as exc:
+        print(f"swarmplan {args.command}: error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except KeyboardInterrupt:
+        print(f"swarmplan {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

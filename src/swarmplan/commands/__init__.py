@@ -1,0 +1,1 @@
+"""Sub-commands of the ``swarmplan`` command line, one module each (see :mod:`swarmplan.cli`)."""

@@ -1,0 +1,74 @@
+"""Helpers shared by the sub-commands: loading a robot or a scene, printing JSON and tables."""
+
+from __future__ import annotations
+
+import json
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from swarmplan.errors import InputError
+from swarmplan.fields import read_toml
+from swarmplan.robot import Robot
+from swarmplan.scene import Scene, load_scene
+from swarmplan.units import METRES_PER_UNIT
+
+
+@dataclass(frozen=True)
+class RobotSource:
+    """A robot named on the command line, with the scene it came from (if any) and its unit."""
+
+    robot: Robot
+    scene: Scene | None
+    unit: str
+
+    @property
+    def scale(self) -> float:
+        """Metres per output unit."""
+        return METRES_PER_UNIT[self.unit]
+
+
+def load_robot_source(spec: str, frame: str | None = None) -> RobotSource:
+    """Load a robot from a URDF path, a DH table, a scene file, or an example-robot-data name.
+
+    A ``.toml`` file is a scene when it has a ``[robot]`` table, otherwise a DH table.
+    Output lengths are in the scene's unit for a scene, the DH file's unit for a DH table, mm
+    otherwise.
+    """
+    path = Path(spec)
+    if spec.endswith(".toml"):
+        table = read_toml(path, InputError)
+        if "robot" in table:
+            scene = load_scene(path)
+            return RobotSource(scene.robot, scene, scene.units)
+        unit = table.get("units", "mm") if isinstance(table.get("units"), str) else "mm"
+        return RobotSource(Robot.from_dh(path), None, unit if unit in METRES_PER_UNIT else "mm")
+    return RobotSource(Robot.load(spec), None, "mm")
+
+
+def print_json(obj: Any) -> None:
+    """Write ``obj`` as JSON to stdout (numpy values converted)."""
+
+    def default(value: Any) -> Any:
+        if isinstance(value, np.ndarray):
+            return value.tolist()
+        if isinstance(value, np.generic):
+            return value.item()
+        if isinstance(value, Path):
+            return str(value)
+        raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+    json.dump(obj, sys.stdout, indent=2, default=default)
+    sys.stdout.write("\n")
+
+
+def format_table(headers: list[str], rows: list[list[Any]]) -> str:
+    """Format rows as a plain aligned text table."""
+    cells = [[str(h) for h in headers]] + [[str(c) for c in row] for row in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)) for row in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -1,0 +1,68 @@
+"""One exception root for every error swarmplan reports to a user.
+
+The command line prints ``str(error)`` as a single line and exits with ``error.exit_code``:
+2 for bad input (:class:`InputError` and its children), 1 for a job that is impossible
+(:class:`InfeasibleError`: a blocked tour, an unreachable target, a colliding motion).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+class SwarmplanError(Exception):
+    """Root of every swarmplan error; its message is one line meant for a user."""
+
+    exit_code: int = 2
+
+
+class InputError(SwarmplanError):
+    """Bad input: a file, field or value the user has to fix.
+
+    Args:
+        message: What is wrong and, where it helps, how to fix it.
+        file: The file the value came from, if any.
+        field: The dotted field path inside that file, e.g. ``targets.points[3]``.
+        choices: Valid values, listed in the message when given.
+    """
+
+    exit_code = 2
+
+    def __init__(
+        self,
+        message: str,
+        *,
+        file: str | None = None,
+        field: str | None = None,
+        choices: Iterable[str] | None = None,
+    ) -> None:
+        self.file = file
+        self.field = field
+        self.choices = sorted(choices) if choices is not None else None
+        self.message = message
+        super().__init__(self._format())
+
+    def _format(self) -> str:
+        head = ": ".join(part for part in (self.file, self.field) if part)
+        text = f"{head}: {self.message}" if head else self.message
+        if self.choices:
+            text += f" (valid: {', '.join(self.choices)})"
+        return text
+
+
+class SceneError(InputError):
+    """A scene file that cannot be read or does not validate."""
+
+
+class RobotError(InputError):
+    """A robot that cannot be loaded, or an unknown robot name."""
+
+
+class FrameError(RobotError):
+    """An unknown frame name; the message lists the frames that exist."""
+
+
+class InfeasibleError(SwarmplanError):
+    """The input is valid but the job is impossible (blocked tour, unreachable target, ...)."""
+
+    exit_code = 1

@@ -1,0 +1,236 @@
+"""Scene files (TOML): the robot, its start, obstacles, targets and solver settings → `Scene`.
+
+The file's ``units`` (``mm``, ``cm`` or ``m``) applies to every length in it; angles are degrees.
+Everything is converted to SI once, here; :attr:`Scene.scale` converts back for output.
+Every problem is reported as one :class:`~swarmplan.errors.SceneError` line naming the file and
+the field. See ``scenes/paper.toml`` for a complete example and the README for the schema.
+
+Solver sections (``[collision]``, ``[order]``, ``[ik]``, ``[plan]``) are parsed by the module that
+owns them (:data:`SECTION_PARSERS`); each returns a frozen settings object kept in
+:attr:`Scene.settings`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.util
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from swarmplan.errors import RobotError, SceneError
+from swarmplan.fields import Fields, read_toml
+from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Obstacle, Sphere
+from swarmplan.robot import Robot
+from swarmplan.units import METRES_PER_UNIT
+
+OBSTACLE_TYPES = ("box", "cylinder", "mesh", "sphere")
+
+SECTION_PARSERS: dict[str, str] = {
+    "collision": "swarmplan.collision_settings",
+    "order": "swarmplan.tour.settings",
+    "ik": "swarmplan.ik.settings",
+    "plan": "swarmplan.plan_settings",
+}
+"""Scene section → module whose ``parse(fields: Fields, scale: float)`` returns its settings."""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene in SI units.
+
+    Attributes:
+        path: The scene file.
+        name: Scene name.
+        units: The file's length unit (``mm``, ``cm`` or ``m``); outputs use it.
+        scale: Metres per file unit.
+        robot: The loaded robot (locked joints removed).
+        start: Start configuration, one value per moving joint [rad or m].
+        obstacles: Obstacle shapes [m].
+        targets: Target points, shape (n, 3) [m].
+        closed: Whether the tour returns to its first target.
+        first: Index of the target visited first.
+        settings: Parsed solver sections by name (``collision``, ``order``, ``ik``, ``plan``).
+    """
+
+    path: Path
+    name: str
+    units: str
+    scale: float
+    robot: Robot
+    start: np.ndarray
+    obstacles: tuple[Obstacle, ...]
+    targets: np.ndarray
+    closed: bool
+    first: int
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def to_unit(self, value_m: Any) -> Any:
+        """Convert a length (or array of lengths) from metres to the scene's unit."""
+        return np.asarray(value_m, dtype=float) / self.scale
+
+    def joint_values_to_display(self, q: np.ndarray) -> np.ndarray:
+        """Joint values for output: degrees for revolute joints, the scene unit for prismatic."""
+        q = np.asarray(q, dtype=float)
+        factors = np.array(
+            [
+                np.rad2deg(1.0) if k == "revolute" else 1.0 / self.scale
+                for k in self.robot.joint_kinds
+            ]
+        )
+        return q * factors
+
+
+def _joint_factor(kind: str, scale: float) -> float:
+    """File value → SI for one joint: degrees → rad, or the file's length unit → m."""
+    return np.deg2rad(1.0) if kind == "revolute" else scale
+
+
+def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.ndarray]:
+    sources = [k for k in ("urdf", "example_robot_data", "dh") if section.has(k)]
+    if len(sources) != 1:
+        raise section.fail(
+            None,
+            "give exactly one of urdf, example_robot_data or dh"
+            + (f" (found {', '.join(sources)})" if sources else ""),
+        )
+    kind = sources[0]
+    ee_frame = section.string("ee_frame", None) if section.has("ee_frame") else None
+    locked_fields = section.sub("locked")
+    locked_raw = {k: locked_fields.number(k) for k in list(locked_fields.table)}
+    try:
+        if kind == "urdf":
+            path = section.path_value("urdf", base)
+            if not path.is_file():
+                raise section.fail("urdf", f"URDF file not found: {path}")
+            probe = Robot.from_urdf(path)
+        elif kind == "dh":
+            path = section.path_value("dh", base)
+            if not path.is_file():
+                raise section.fail("dh", f"DH table file not found: {path}")
+            probe = Robot.from_dh(path)
+        else:
+            probe = Robot.from_example_robot_data(section.string("example_robot_data"))
+    except SceneError:
+        raise
+    except RobotError as exc:
+        raise section.fail(kind, exc.message, exc.choices) from None
+    # Locked values are degrees (revolute) or the file's unit (prismatic): convert per joint.
+    full_kinds = probe.full_joint_kinds()
+    locked = {}
+    for name, value in locked_raw.items():
+        jkind = full_kinds.get(name, "revolute")
+        locked[name] = value * _joint_factor(jkind, scale)
+    try:
+        robot = probe.rebuild(ee_frame, locked)
+    except RobotError as exc:
+        key = "ee_frame" if "frame" in exc.message else "locked"
+        raise section.fail(key, exc.message, exc.choices) from None
+    start_file = section.vector("start", robot.nq)
+    factors = np.array([_joint_factor(k, scale) for k in robot.joint_kinds])
+    start = start_file * factors
+    lower, upper = robot.lower, robot.upper
+    for i, (value, lo, hi) in enumerate(zip(start, lower, upper, strict=True)):
+        if not lo - 1e-12 <= value <= hi + 1e-12:
+            f = factors[i]
+            unit = "deg" if robot.joint_kinds[i] == "revolute" else "file units"
+            raise section.fail(
+                f"start[{i}]",
+                f"{start_file[i]:g} {unit} is outside joint {robot.joint_names[i]!r}'s limits "
+                f"[{lo / f:g}, {hi / f:g}] {unit}",
+            )
+    section.finish()
+    return robot, start
+
+
+def _obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
+    kind = item.string("type", choices=OBSTACLE_TYPES)
+    name = item.string("name", f"obstacles[{index}]")
+    if kind == "cylinder":
+        center = item.vector("center", 2) * s
+        radius = item.number("radius", positive=True) * s
+        z = item.vector("z", 2) * s
+        if not z[0] < z[1]:
+            got = (z / s).tolist()
+            raise item.fail("z", f"expected [bottom, top] with bottom < top, got {got}")
+        shape: Obstacle = Cylinder(name, center, radius, float(z[0]), float(z[1]))
+    elif kind == "box":
+        center = item.vector("center", 3) * s
+        size = item.vector("size", 3)
+        if np.any(size <= 0):
+            raise item.fail("size", f"expected 3 positive edge lengths, got {size.tolist()}")
+        rpy = np.deg2rad(item.vector("rpy_deg", 3, [0.0, 0.0, 0.0]))
+        shape = Box(name, center, size * s, rpy)
+    elif kind == "sphere":
+        center = item.vector("center", 3) * s
+        radius = item.number("radius", positive=True) * s
+        shape = Sphere(name, center, radius)
+    else:
+        path = item.path_value("file", base)
+        if not path.is_file():
+            raise item.fail("file", f"mesh file not found: {path}")
+        scale = item.number("scale", 1.0, positive=True) * s
+        position = item.vector("position", 3, [0.0, 0.0, 0.0]) * s
+        rpy = np.deg2rad(item.vector("rpy_deg", 3, [0.0, 0.0, 0.0]))
+        shape = Mesh(name, path, scale, position, rpy)
+    item.finish()
+    return shape
+
+
+def _parse_section(name: str, fields: Fields, scale: float) -> Any:
+    module_name = SECTION_PARSERS[name]
+    if importlib.util.find_spec(module_name.rsplit(".", 1)[0]) is None or (
+        importlib.util.find_spec(module_name) is None
+    ):
+        fields._read.update(fields.table)  # section owner not built yet: keep it raw
+        return dict(fields.table)
+    module = importlib.import_module(module_name)
+    return module.parse(fields, scale)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read and validate a scene file.
+
+    Args:
+        path: The TOML scene file.
+
+    Returns:
+        The scene in SI units, with its robot loaded.
+
+    Raises:
+        SceneError: One line naming the file and field of the first problem found.
+    """
+    path = Path(path)
+    top = Fields(read_toml(path), str(path))
+    base = path.parent
+    name = top.string("name", path.stem)
+    units = top.string("units", choices=METRES_PER_UNIT)
+    s = METRES_PER_UNIT[units]
+    robot, start = _load_robot(top.sub("robot", None), base, s)
+    obstacles = tuple(_obstacle(item, i, base, s) for i, item in enumerate(top.subs("obstacles")))
+    targets_fields = top.sub("targets", None)
+    targets = targets_fields.matrix("points", 3) * s
+    targets_fields.finish()
+    tour = top.sub("tour")
+    closed = tour.boolean("closed", True)
+    first = tour.integer("first", 0, minimum=0)
+    if first >= len(targets):
+        raise tour.fail("first", f"expected a target index below {len(targets)}, got {first}")
+    tour.finish()
+    settings = {key: _parse_section(key, top.sub(key), s) for key in SECTION_PARSERS}
+    top.finish()
+    return Scene(
+        path=path,
+        name=name,
+        units=units,
+        scale=s,
+        robot=robot,
+        start=start,
+        obstacles=obstacles,
+        targets=targets,
+        closed=closed,
+        first=first,
+        settings=settings,
+    )
