@@ -1,0 +1,186 @@
+"""`solve_sequence`: chain IK solves through targets in order, each from the previous solution.
+
+Decisions: target ``k`` of the sequence is solved from the configuration reached at target
+``k − 1`` (the start for the first) with seed ``settings.seed + k``. A target that no start
+reaches to the tolerance (outside the workspace, or reachable only outside the joint limits) is
+reported *unreachable* with its residual distance; the arm is taken not to move for it, so the
+next target is solved from the last reached configuration and the unreachable step's movement is
+left out of :attr:`SequenceResult.total_movement_deg`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarmplan.errors import InputError
+from swarmplan.ik.dls import DLSSettings, solve_dls
+from swarmplan.ik.problem import ClearanceFn, IKProblem
+from swarmplan.ik.pso import PSOSettings, solve_pso
+from swarmplan.ik.qpso import QPSOSettings, solve_qpso
+from swarmplan.ik.result import IKResult
+from swarmplan.ik.settings import IKSettings
+from swarmplan.robot import Robot
+
+
+@dataclass(frozen=True)
+class SequenceStep:
+    """One target of a sequence.
+
+    Attributes:
+        index: The target's index in the caller's target list (e.g. the scene listing).
+        start: Configuration the solve started from, shape (nq,) [rad or m].
+        result: The solver's result.
+        movement_deg: Σ|Δθ| over revolute joints from ``start`` [deg].
+        unreachable: No start reached the target; ``result.error`` is the residual distance.
+    """
+
+    index: int
+    start: np.ndarray
+    result: IKResult
+    movement_deg: float
+    unreachable: bool
+
+
+@dataclass(frozen=True)
+class SequenceResult:
+    """A chain of IK solves.
+
+    Attributes:
+        solver: Solver name.
+        start: Start configuration, shape (nq,).
+        steps: One step per target, in the solved order.
+        total_movement_deg: Σ|Δθ| over the reached steps [deg] (revolute joints).
+        unreachable: Indices of the unreachable targets.
+        time: Wall time [s].
+    """
+
+    solver: str
+    start: np.ndarray
+    steps: tuple[SequenceStep, ...]
+    total_movement_deg: float
+    unreachable: tuple[int, ...]
+    time: float
+
+    @property
+    def all_reached(self) -> bool:
+        """Whether every target was reached."""
+        return not self.unreachable
+
+    @property
+    def order(self) -> tuple[int, ...]:
+        """Target indices in the solved order."""
+        return tuple(s.index for s in self.steps)
+
+    @property
+    def max_error(self) -> float:
+        """Largest position error over the steps [m]."""
+        return max((s.result.error for s in self.steps), default=0.0)
+
+
+def solve(
+    problem: IKProblem,
+    settings: IKSettings | QPSOSettings | PSOSettings | DLSSettings,
+    rng: np.random.Generator | int = 0,
+) -> IKResult:
+    """Solve one problem with the solver that ``settings`` selects."""
+    if isinstance(settings, IKSettings):
+        settings = settings.solver_settings()
+    if isinstance(settings, QPSOSettings):
+        return solve_qpso(problem, settings, rng)
+    if isinstance(settings, PSOSettings):
+        return solve_pso(problem, settings, rng)
+    return solve_dls(problem, settings, rng)
+
+
+def solve_sequence(
+    robot: Robot,
+    targets_in_order: np.ndarray,
+    start: np.ndarray,
+    settings: IKSettings | None = None,
+    *,
+    indices: list[int] | None = None,
+    unit_scale: float = 1e-3,
+    clearance: ClearanceFn | None = None,
+    clearance_margin: float = 0.0,
+    progress: Callable[[int, IKResult], None] | None = None,
+) -> SequenceResult:
+    """Solve every target in order, each from the previous solution.
+
+    Args:
+        robot: The arm.
+        targets_in_order: Targets in visiting order, shape (n, 3) [m].
+        start: Start configuration, shape (nq,) [rad or m]; must lie inside the limits.
+        settings: Solver and cost settings (default: QPSO, ``paper`` preset).
+        indices: Each target's index for reporting (default ``0 … n−1``).
+        unit_scale: Metres per length unit of the error term (1e-3: mm).
+        clearance: Optional whole-arm clearance callable ``Q (N, nq) -> (N,)`` [m].
+        clearance_margin: Clearance the arm should keep [m].
+        progress: Called after each target with its position in the sequence and result.
+
+    Returns:
+        The sequence result; unreachable targets are listed, never counted as reached.
+
+    Raises:
+        InputError: If the start is outside the joint limits or the targets are malformed.
+    """
+    started = time.perf_counter()
+    settings = settings or IKSettings()
+    targets = np.asarray(targets_in_order, dtype=float)
+    if targets.ndim != 2 or targets.shape[1] != 3 or not np.all(np.isfinite(targets)):
+        raise InputError(f"targets must be finite (n, 3) points, got shape {targets.shape}")
+    idx = list(range(len(targets))) if indices is None else [int(i) for i in indices]
+    if len(idx) != len(targets):
+        raise InputError(f"{len(idx)} indices given for {len(targets)} targets")
+    q0 = np.asarray(start, dtype=float).reshape(-1)
+    if q0.shape != (robot.nq,) or not robot.within_limits(q0):
+        # IKProblem.build names the joint and its limits.
+        IKProblem.build(robot, np.zeros(3), q0)
+        raise InputError("start configuration is outside the joint limits", field="start")
+    solver_settings = settings.solver_settings()
+    revolute = np.array([k == "revolute" for k in robot.joint_kinds])
+    weights = None if settings.joint_weights is None else np.asarray(settings.joint_weights)
+    if weights is not None and weights.shape != (robot.nq,):
+        raise InputError(
+            f"joint_weights has {weights.size} values, the robot has {robot.nq} joints",
+            field="ik.joint_weights",
+        )
+    steps: list[SequenceStep] = []
+    current = q0.copy()
+    total = 0.0
+    unreachable: list[int] = []
+    for k, (i, target) in enumerate(zip(idx, targets, strict=True)):
+        problem = IKProblem.build(
+            robot,
+            target,
+            current,
+            unit_scale=unit_scale,
+            movement_weight=settings.movement_weight,
+            movement_norm=settings.movement_norm,
+            joint_weights=weights,
+            tolerance=settings.tolerance,
+            clearance=clearance,
+            clearance_margin=clearance_margin,
+        )
+        result = solve(problem, solver_settings, settings.seed + k)
+        movement = float(np.rad2deg(np.abs(result.q - current)[revolute].sum()))
+        step = SequenceStep(i, current.copy(), result, movement, not result.reached)
+        steps.append(step)
+        if result.reached:
+            total += movement
+            current = result.q.copy()
+        else:
+            unreachable.append(i)
+        if progress is not None:
+            progress(k, result)
+    return SequenceResult(
+        solver=settings.solver,
+        start=q0,
+        steps=tuple(steps),
+        total_movement_deg=total,
+        unreachable=tuple(unreachable),
+        time=time.perf_counter() - started,
+    )
