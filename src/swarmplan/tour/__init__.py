@@ -1,0 +1,27 @@
+"""Target ordering: the tour problem and its solvers (MACO/ACS, Held–Karp, 2-opt/Or-opt).
+
+Build a :class:`TourProblem` (a distance matrix with blocked pairs at infinity), then call one
+solver; each returns a frozen :class:`TourResult`::
+
+    problem = TourProblem.from_scene(scene)
+    result = solve_maco(problem, MacoSettings.preset("tuned"), seed=1)
+    optimum = solve_exact(problem)
+"""
+
+from swarmplan.tour.exact import MAX_EXACT_NODES, solve_exact
+from swarmplan.tour.local_search import nearest_neighbour, solve_two_opt, two_opt
+from swarmplan.tour.maco import MacoSettings, solve_maco
+from swarmplan.tour.problem import TourProblem
+from swarmplan.tour.result import TourResult
+
+__all__ = [
+    "MAX_EXACT_NODES",
+    "MacoSettings",
+    "TourProblem",
+    "TourResult",
+    "nearest_neighbour",
+    "solve_exact",
+    "solve_maco",
+    "solve_two_opt",
+    "two_opt",
+]

@@ -1,0 +1,462 @@
+"""Ant colony system (ACS, the paper's Eq. 6–11) and multigroup ant colony (MACO, Eq. 12–14).
+
+All ants of an iteration build their tours together: a loop over the ``n − 1`` construction steps,
+each step one set of numpy operations on (ants, n) arrays. Ants start at the problem's first
+target. ``groups = 1`` is plain ACS.
+
+Construction (Eq. 7–10): ant at node ``a`` moves to an unvisited ``k`` with probability
+∝ τ(a, k)^ζ · η(a, k)^β, η = 1/d (Eq. 9), by roulette wheel (Eq. 8, 10); with probability ``q0``
+it takes the arg-max instead (ACS's pseudo-random proportional rule; ``q0 = 0`` in the paper
+preset, whose Eq. 7 is pure roulette). Blocked pairs have η = 0 and are never chosen. An ant
+whose remaining targets are all blocked from its position is *stuck*: it completes its
+permutation through blocked pairs, so its length is ``inf`` and it never deposits. If the
+weights of all feasible moves underflow to zero, the ant picks uniformly among them.
+
+Decisions where the paper is vague (each switchable in :class:`MacoSettings`):
+
+* ``pheromone`` — the per-group pheromone. ``"shared"`` (default): one pheromone matrix for
+  all groups; each group *d* forms its increment Δτ_Gd from its best tour (Eq. 14) and Eq. 13
+  merges them into the global pool. ``"per_group"``: each group also keeps its own matrix τ_d,
+  updated by Eq. 11 with its own best, and builds its tours on √(τ_d · τ), the geometric mean of
+  its own trail and the shared pool (which is still updated by Eq. 13).
+* ``merge`` — Eq. 13's ``"geometric"`` mean (as printed: Π_d Δτ_Gd^(1/g), which is non-zero only
+  on edges that lie on *every* group's best tour, so only the groups' consensus is reinforced),
+  or the ``"arithmetic"`` mean (every group's best tour is reinforced, 1/g as much).
+* ``deposit`` — Eq. 14's increment on the best tour's edges: ``"best"`` (default) Q / L_best of
+  the group's best tour (as in Eq. 11); ``"ants"``: Σ Q / L_m over the group's ants *m* whose
+  tour also uses that edge (our reading of Eq. 14's sum over ants).
+* ``elite`` — which tour deposits: each group's ``"iteration"`` best (the paper: "L_best ... the
+  optimal path found in the current iteration") or the run's ``"best_so_far"`` (classic ACS).
+* ``exchange`` — the "random exchange" of the groups' best-tour nodes (only when g ≥ 2):
+  ``"swap"`` (default): in each group's iteration-best tour two random targets (never the fixed
+  first) exchange places, and the result is kept when it is not longer; ``"adopt"``: each group
+  compares its best with a random other group's best and takes it when that one is shorter;
+  ``"none"``.
+* ``evaporate`` — Eq. 11/13 as printed evaporate ``"all"`` edges each iteration; ACS proper
+  evaporates only the deposited (``"deposited"``) edges.
+
+Other fixed choices: Q = 1 with lengths in metres (Q only scales τ, which a common exponent
+cancels), τ0 = Q / L_nn for the paper rule and 1 / (n · L_nn) for ACS with local update, where
+L_nn is the nearest-neighbour tour length (or n · mean feasible pair length when that tour is
+blocked); τ never drops below τ0 · 1e-100 (guards against underflow when ρ → 1). The ACS local
+update τ ← (1 − ξ) τ + ξ τ0 is applied once per step to the edges the ants just took (an edge
+taken by several ants in the same step is updated once).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, replace
+from typing import Literal
+
+import numpy as np
+
+from swarmplan.errors import InfeasibleError, InputError
+from swarmplan.tour.local_search import nearest_neighbour, search_matrix, two_opt
+from swarmplan.tour.problem import TourProblem
+from swarmplan.tour.result import TourResult
+
+PheromoneModel = Literal["shared", "per_group"]
+Merge = Literal["geometric", "arithmetic"]
+Deposit = Literal["best", "ants"]
+Elite = Literal["iteration", "best_so_far"]
+Exchange = Literal["swap", "adopt", "none"]
+Evaporate = Literal["all", "deposited"]
+Preset = Literal["paper", "tuned"]
+
+PRESETS: tuple[str, ...] = ("paper", "tuned")
+_CHOICES = {
+    "pheromone": ("shared", "per_group"),
+    "merge": ("geometric", "arithmetic"),
+    "deposit": ("best", "ants"),
+    "elite": ("iteration", "best_so_far"),
+    "exchange": ("swap", "adopt", "none"),
+    "evaporate": ("all", "deposited"),
+}
+
+
+@dataclass(frozen=True)
+class MacoSettings:
+    """Parameters of one ACS/MACO run (defaults are the paper's Section 7.1).
+
+    Attributes:
+        ants: Ants per iteration, |T_ant|, split into ``groups`` groups of |T_ant|/g (Eq. 12).
+        iterations: Number of iterations.
+        groups: Number of groups g (1 = plain ACS).
+        rho: Evaporation rate ρ of the global update (Eq. 11, 13), in (0, 1].
+        zeta: Pheromone exponent ζ; ``None`` draws ζ ~ U[0, 1] every iteration.
+        beta: Heuristic exponent β; ``None`` uses β = 1 − ζ.
+        q0: Probability of the greedy arg-max move (ACS pseudo-random proportional rule).
+        xi: ACS local-update rate ξ (0 = no local update).
+        local_search: Improve each group's iteration-best tour with 2-opt + Or-opt.
+        pheromone: Per-group pheromone model (module docstring).
+        merge: How Eq. 13 merges the groups' increments.
+        deposit: Eq. 14's increment rule.
+        elite: Which tour deposits pheromone.
+        exchange: The "random exchange" between groups' best tours.
+        evaporate: Which edges evaporate in the global update.
+    """
+
+    ants: int = 120
+    iterations: int = 1000
+    groups: int = 1
+    rho: float = 0.4
+    zeta: float | None = None
+    beta: float | None = None
+    q0: float = 0.0
+    xi: float = 0.0
+    local_search: bool = False
+    pheromone: PheromoneModel = "shared"
+    merge: Merge = "geometric"
+    deposit: Deposit = "best"
+    elite: Elite = "iteration"
+    exchange: Exchange = "swap"
+    evaporate: Evaporate = "all"
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.groups, int) and self.groups >= 1):
+            raise InputError(f"groups must be an integer >= 1, got {self.groups!r}")
+        if not (isinstance(self.ants, int) and self.ants >= self.groups):
+            raise InputError(f"ants must be an integer >= groups ({self.groups}), got {self.ants}")
+        if self.ants % self.groups:
+            raise InputError(
+                f"ants ({self.ants}) must split evenly into {self.groups} groups (Eq. 12)"
+            )
+        if not (isinstance(self.iterations, int) and self.iterations >= 1):
+            raise InputError(f"iterations must be an integer >= 1, got {self.iterations!r}")
+        if not 0.0 < self.rho <= 1.0:
+            raise InputError(f"rho must be in (0, 1], got {self.rho}")
+        for name in ("zeta", "beta"):
+            value = getattr(self, name)
+            if value is not None and not 0.0 <= value <= 20.0:
+                raise InputError(f"{name} must be in [0, 20], got {value}")
+        if not 0.0 <= self.q0 <= 1.0 or not 0.0 <= self.xi <= 1.0:
+            raise InputError(f"q0 and xi must be in [0, 1], got {self.q0}, {self.xi}")
+        for name, choices in _CHOICES.items():
+            if getattr(self, name) not in choices:
+                raise InputError(
+                    f"unknown {name} {getattr(self, name)!r}", field=name, choices=choices
+                )
+
+    @classmethod
+    def preset(cls, name: str, **overrides: object) -> MacoSettings:
+        """Named parameter sets, with keyword overrides.
+
+        ``paper``: the paper's Section 7.1 (120 ants, 1000 iterations, ρ = 0.4, ζ ~ U[0, 1] per
+        iteration, β = 1 − ζ, pure roulette, Eq. 13 merge). ``tuned``: ACS with q0 = 0.9,
+        ζ = 1, β = 3, ρ = 0.1 on the best-so-far tour, local update ξ = 0.1, 2-opt + Or-opt on
+        every iteration's best, 16 ants, 200 iterations, one group — it reaches the optimum of
+        the paper scene in a few iterations.
+        """
+        if name == "paper":
+            base = cls()
+        elif name == "tuned":
+            base = cls(
+                ants=16,
+                iterations=200,
+                groups=1,
+                rho=0.1,
+                zeta=1.0,
+                beta=3.0,
+                q0=0.9,
+                xi=0.1,
+                local_search=True,
+                elite="best_so_far",
+                exchange="adopt",
+                evaporate="deposited",
+            )
+        else:
+            raise InputError(f"unknown preset {name!r}", field="preset", choices=PRESETS)
+        overrides = {k: v for k, v in overrides.items() if v is not None}
+        if "groups" in overrides and "ants" not in overrides:
+            g = int(overrides["groups"])  # type: ignore[arg-type]
+            overrides["ants"] = -(-base.ants // g) * g  # round ants up to a multiple of g
+        return replace(base, **overrides)  # type: ignore[arg-type]
+
+    def to_dict(self) -> dict:
+        """Plain dict of the settings (JSON-friendly)."""
+        return asdict(self)
+
+
+def _nn_length(problem: TourProblem) -> float:
+    length = problem.tour_length(nearest_neighbour(problem))
+    if np.isfinite(length):
+        return length
+    finite = problem.finite
+    return problem.n * float(problem.lengths[finite].mean()) if finite.any() else 1.0
+
+
+def _edges(orders: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Edge end points of tours (m, n) → two (m, e) index arrays."""
+    if closed:
+        return orders, np.roll(orders, -1, axis=1)
+    return orders[:, :-1], orders[:, 1:]
+
+
+def solve_maco(
+    problem: TourProblem,
+    settings: MacoSettings | None = None,
+    seed: int | None = 0,
+    progress: object = None,
+) -> TourResult:
+    """Run ACS/MACO and return the best tour found.
+
+    Args:
+        problem: The tour problem.
+        settings: Parameters (default: the ``paper`` preset with one group).
+        seed: Seed of ``np.random.default_rng``; the run is reproducible from it.
+        progress: Optional callable ``progress(iteration, best_length_m)`` called every iteration.
+
+    Returns:
+        The best tour, its length [m], the best-so-far history per iteration and the iteration
+        at which the final best was found.
+
+    Raises:
+        InfeasibleError: When the problem is provably infeasible (a target without enough
+            unblocked neighbours, disconnected targets) or no ant found a feasible tour.
+    """
+    s = settings or MacoSettings()
+    start_time = time.perf_counter()
+    problem.check_feasible()
+    rng = np.random.default_rng(seed)
+    n, g, m = problem.n, s.groups, s.ants
+    d = problem.lengths
+    finite = problem.finite
+    first = problem.first
+    if n <= 2:
+        order = np.array([first] + [k for k in range(n) if k != first])
+        length = problem.tour_length(order)
+        return TourResult(
+            "maco", order, length, np.full(s.iterations, length), 1, 0.0, seed, info=s.to_dict()
+        )
+
+    with np.errstate(divide="ignore"):
+        log_eta = np.where(finite, -np.log(np.where(finite, d, 1.0)), -np.inf)
+    l_nn = _nn_length(problem)
+    tau0 = (1.0 / (n * l_nn)) if s.xi > 0 else 1.0 / l_nn
+    tau_floor = tau0 * 1e-100
+    n_tau = g if s.pheromone == "per_group" else 1
+    tau_shared = np.full((n, n), tau0)
+    tau_group = np.full((n_tau, n, n), tau0)
+    group_of_ant = np.arange(m) // (m // g)
+    group_index = group_of_ant if n_tau > 1 else np.zeros(m, dtype=int)
+    search = search_matrix(problem) if s.local_search or s.exchange == "swap" else None
+
+    best_order = None
+    best_length = np.inf
+    best_iteration = 0
+    history = np.empty(s.iterations)
+    for it in range(s.iterations):
+        zeta = float(rng.random()) if s.zeta is None else s.zeta
+        beta = (1.0 - zeta) if s.beta is None else s.beta
+        if s.pheromone == "per_group":
+            tau_build = np.sqrt(tau_group * tau_shared[None])
+        else:
+            tau_build = tau_shared[None].copy()  # local updates must not touch the pool
+        orders = _construct(
+            rng, tau_build, log_eta, finite, first, group_index, zeta, beta, s, tau0
+        )
+        lengths = problem.tour_lengths(orders)
+
+        elite_orders, elite_lengths = _group_bests(orders, lengths, group_of_ant, g)
+        if s.local_search:
+            for k in range(g):
+                improved, _ = two_opt(problem, elite_orders[k], matrix=search)
+                new_length = problem.tour_length(improved)
+                if new_length < elite_lengths[k]:
+                    elite_orders[k], elite_lengths[k] = improved, new_length
+        if g >= 2 and s.exchange != "none":
+            _exchange(problem, rng, s.exchange, elite_orders, elite_lengths)
+
+        k_best = int(np.argmin(elite_lengths))
+        if elite_lengths[k_best] < best_length - 1e-12 * max(best_length, 1e-300) or (
+            best_order is None and np.isfinite(elite_lengths[k_best])
+        ):
+            best_length = float(elite_lengths[k_best])
+            best_order = elite_orders[k_best].copy()
+            best_iteration = it + 1
+        history[it] = best_length
+
+        if s.elite == "best_so_far" and best_order is not None:
+            dep_orders = np.repeat(best_order[None], g, axis=0)
+            dep_lengths = np.full(g, best_length)
+        else:
+            dep_orders, dep_lengths = elite_orders, elite_lengths
+        increments = _increments(problem, dep_orders, dep_lengths, orders, lengths, group_of_ant, s)
+        merged = _merge(increments, s.merge)
+        tau_shared = _update(tau_shared, merged, s.rho, s.evaporate, tau_floor)
+        if s.pheromone == "per_group":
+            for k in range(g):
+                tau_group[k] = _update(tau_group[k], increments[k], s.rho, s.evaporate, tau_floor)
+        if progress is not None:
+            progress(it + 1, best_length)  # type: ignore[operator]
+
+    if best_order is None:
+        raise InfeasibleError(
+            f"no ant found a collision-free tour in {s.iterations} iterations "
+            f"({len(problem.blocked)} blocked pairs); try --solver exact to prove whether one "
+            "exists"
+        )
+    return TourResult(
+        solver="maco",
+        order=best_order.astype(int),
+        length=best_length,
+        history=history,
+        best_iteration=best_iteration,
+        time_s=time.perf_counter() - start_time,
+        seed=seed,
+        info=s.to_dict(),
+    )
+
+
+def _construct(
+    rng: np.random.Generator,
+    tau: np.ndarray,
+    log_eta: np.ndarray,
+    finite: np.ndarray,
+    first: int,
+    group_index: np.ndarray,
+    zeta: float,
+    beta: float,
+    s: MacoSettings,
+    tau0: float,
+) -> np.ndarray:
+    """Build one tour per ant, all ants together; returns (m, n) orders starting at ``first``."""
+    m = len(group_index)
+    n = finite.shape[0]
+    ants = np.arange(m)
+    weights = None
+    if s.xi == 0.0:
+        with np.errstate(divide="ignore"):
+            weights = np.exp(zeta * np.log(tau) + beta * log_eta[None])  # (groups, n, n)
+    visited = np.zeros((m, n), dtype=bool)
+    orders = np.empty((m, n), dtype=int)
+    current = np.full(m, first)
+    orders[:, 0] = first
+    visited[:, first] = True
+    draws = rng.random((n, m))
+    greedy_draws = rng.random((n, m)) if s.q0 > 0 else None
+    for step in range(1, n):
+        allowed = finite[current] & ~visited
+        if weights is not None:
+            w = weights[group_index, current]
+        else:
+            with np.errstate(divide="ignore"):
+                w = np.exp(zeta * np.log(tau[group_index, current]) + beta * log_eta[current])
+        w = np.where(allowed, w, 0.0)
+        cumulative = np.cumsum(w, axis=1)
+        total = cumulative[:, -1]
+        flat = (total <= 0.0) & allowed.any(axis=1)
+        if flat.any():  # weights underflowed: uniform among the feasible moves
+            cumulative[flat] = np.cumsum(allowed[flat], axis=1)
+            total = cumulative[:, -1]
+        u = draws[step] * total
+        choice = np.argmax(cumulative > u[:, None], axis=1)
+        if greedy_draws is not None:
+            greedy = greedy_draws[step] < s.q0
+            choice = np.where(greedy & ~flat, np.argmax(w, axis=1), choice)
+        stuck = ~allowed.any(axis=1)
+        if stuck.any():  # every remaining target is blocked: finish through blocked pairs
+            choice = np.where(stuck, np.argmax(~visited, axis=1), choice)
+        if s.xi > 0.0:
+            gi = group_index
+            tau[gi, current, choice] = (1 - s.xi) * tau[gi, current, choice] + s.xi * tau0
+            tau[gi, choice, current] = tau[gi, current, choice]
+        orders[:, step] = choice
+        visited[ants, choice] = True
+        current = choice
+    return orders
+
+
+def _group_bests(
+    orders: np.ndarray, lengths: np.ndarray, group_of_ant: np.ndarray, g: int
+) -> tuple[np.ndarray, np.ndarray]:
+    per = len(lengths) // g
+    grouped = lengths.reshape(g, per)
+    idx = np.argmin(grouped, axis=1) + np.arange(g) * per
+    return orders[idx].copy(), lengths[idx].copy()
+
+
+def _exchange(
+    problem: TourProblem,
+    rng: np.random.Generator,
+    mode: str,
+    elite_orders: np.ndarray,
+    elite_lengths: np.ndarray,
+) -> None:
+    g, n = elite_orders.shape
+    if mode == "swap":
+        if n < 3:
+            return
+        pos = np.stack([rng.choice(np.arange(1, n), size=2, replace=False) for _ in range(g)])
+        trial = elite_orders.copy()
+        rows = np.arange(g)
+        trial[rows, pos[:, 0]], trial[rows, pos[:, 1]] = (
+            elite_orders[rows, pos[:, 1]],
+            elite_orders[rows, pos[:, 0]],
+        )
+        trial_lengths = problem.tour_lengths(trial)
+        keep = trial_lengths <= elite_lengths
+        elite_orders[keep] = trial[keep]
+        elite_lengths[keep] = trial_lengths[keep]
+    else:  # adopt
+        partner = (np.arange(g) + rng.integers(1, g, size=g)) % g
+        better = elite_lengths[partner] < elite_lengths
+        new_orders = np.where(better[:, None], elite_orders[partner], elite_orders)
+        new_lengths = np.where(better, elite_lengths[partner], elite_lengths)
+        elite_orders[:] = new_orders
+        elite_lengths[:] = new_lengths
+
+
+def _increments(
+    problem: TourProblem,
+    dep_orders: np.ndarray,
+    dep_lengths: np.ndarray,
+    orders: np.ndarray,
+    lengths: np.ndarray,
+    group_of_ant: np.ndarray,
+    s: MacoSettings,
+) -> np.ndarray:
+    """Δτ_Gd for every group d (Eq. 14), shape (g, n, n), symmetric."""
+    g = len(dep_lengths)
+    n = problem.n
+    delta = np.zeros((g, n, n))
+    on_best = np.zeros((g, n, n), dtype=bool)
+    a, b = _edges(dep_orders, problem.closed)
+    rows = np.repeat(np.arange(g)[:, None], a.shape[1], axis=1)
+    on_best[rows, a, b] = True
+    on_best[rows, b, a] = True
+    on_best &= np.isfinite(dep_lengths)[:, None, None]
+    if s.deposit == "best":
+        delta = np.where(
+            on_best,
+            (1.0 / np.where(np.isfinite(dep_lengths), dep_lengths, 1.0))[:, None, None],
+            0.0,
+        )
+    else:
+        ok = np.isfinite(lengths)
+        ea, eb = _edges(orders[ok], problem.closed)
+        grp = np.repeat(group_of_ant[ok][:, None], ea.shape[1], axis=1)
+        amount = np.repeat((1.0 / lengths[ok])[:, None], ea.shape[1], axis=1)
+        np.add.at(delta, (grp, ea, eb), amount)
+        np.add.at(delta, (grp, eb, ea), amount)
+        delta = np.where(on_best, delta, 0.0)
+    return delta
+
+
+def _merge(increments: np.ndarray, mode: str) -> np.ndarray:
+    if len(increments) == 1:
+        return increments[0]
+    if mode == "arithmetic":
+        return increments.mean(axis=0)
+    return np.prod(increments, axis=0) ** (1.0 / len(increments))
+
+
+def _update(
+    tau: np.ndarray, delta: np.ndarray, rho: float, evaporate: str, floor: float
+) -> np.ndarray:
+    if evaporate == "all":
+        new = (1.0 - rho) * tau + rho * delta
+    else:
+        new = np.where(delta > 0, (1.0 - rho) * tau + rho * delta, tau)
+    return np.maximum(new, floor)

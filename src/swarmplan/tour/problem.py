@@ -1,0 +1,189 @@
+"""`TourProblem`: the targets' pairwise straight-line lengths with blocked pairs at infinity.
+
+A tour visits every target once, starting at :attr:`TourProblem.first`; a closed tour returns to
+it. A pair whose straight end-effector segment meets an obstacle is *blocked* (infinite length)
+and can never be an edge of a tour (the paper's Section 3.1).
+
+Decisions:
+    * Lengths must be symmetric (segments have no direction); solvers rely on it.
+    * A closed tour's start does not change its length, so the first target is fixed without loss
+      of generality; its direction is whatever the solver found (both have the same length).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from swarmplan.errors import InfeasibleError, InputError
+
+if TYPE_CHECKING:
+    from swarmplan.scene import Scene
+
+
+@dataclass(frozen=True)
+class TourProblem:
+    """Order ``n`` targets into the shortest feasible tour.
+
+    Args:
+        lengths: Symmetric (n, n) matrix of segment lengths [m], ``np.inf`` for blocked pairs;
+            the diagonal is ignored.
+        closed: Whether the tour returns to its first target.
+        first: Index of the target visited first.
+        points: Optional (n, 3) target positions [m] (for plots only).
+        names: Optional labels of the targets (for messages).
+
+    Raises:
+        InputError: On a malformed matrix (shape, NaN, negative or asymmetric entries) or a
+            ``first`` out of range.
+    """
+
+    lengths: np.ndarray
+    closed: bool = True
+    first: int = 0
+    points: np.ndarray | None = None
+    names: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        d = np.array(self.lengths, dtype=float)
+        if d.ndim != 2 or d.shape[0] != d.shape[1] or d.shape[0] < 1:
+            raise InputError(f"tour lengths must be a square (n, n) matrix, got shape {d.shape}")
+        n = d.shape[0]
+        np.fill_diagonal(d, 0.0)
+        if np.isnan(d).any() or (d < 0).any():
+            raise InputError("tour lengths must be non-negative numbers or inf (blocked)")
+        both_inf = np.isinf(d) & np.isinf(d.T)
+        with np.errstate(invalid="ignore"):
+            finite_diff = np.where(both_inf, 0.0, np.abs(d - d.T))
+        if np.isinf(d).sum() != both_inf.sum() or (finite_diff > 1e-9 * (1 + np.abs(d))).any():
+            raise InputError("tour lengths must be symmetric (a segment has no direction)")
+        if not 0 <= int(self.first) < n:
+            raise InputError(f"first target must be an index below {n}, got {self.first}")
+        d.setflags(write=False)
+        object.__setattr__(self, "lengths", d)
+        object.__setattr__(self, "first", int(self.first))
+        object.__setattr__(self, "closed", bool(self.closed))
+        if self.points is not None:
+            p = np.array(self.points, dtype=float).reshape(n, 3)
+            p.setflags(write=False)
+            object.__setattr__(self, "points", p)
+        names = tuple(self.names) or tuple(f"target {i}" for i in range(n))
+        object.__setattr__(self, "names", names)
+
+    @classmethod
+    def from_scene(cls, scene: Scene) -> TourProblem:
+        """Build the problem of a scene from the collision checker's distance matrix."""
+        from swarmplan.collision.distance_matrix import distance_matrix
+
+        matrix = distance_matrix(scene)
+        return cls(
+            np.asarray(matrix.lengths, dtype=float),
+            closed=scene.closed,
+            first=scene.first,
+            points=scene.targets,
+        )
+
+    @classmethod
+    def from_points(
+        cls,
+        points: np.ndarray,
+        blocked: list[tuple[int, int]] | None = None,
+        closed: bool = True,
+        first: int = 0,
+    ) -> TourProblem:
+        """Euclidean problem on (n, 2) or (n, 3) points [m], with optional blocked pairs."""
+        p = np.asarray(points, dtype=float)
+        d = np.linalg.norm(p[:, None, :] - p[None, :, :], axis=-1)
+        for i, j in blocked or ():
+            d[i, j] = d[j, i] = np.inf
+        p3 = np.hstack([p, np.zeros((len(p), 3 - p.shape[1]))]) if p.shape[1] < 3 else p
+        return cls(d, closed=closed, first=first, points=p3)
+
+    # -- facts ------------------------------------------------------------------------------
+    @property
+    def n(self) -> int:
+        """Number of targets."""
+        return int(self.lengths.shape[0])
+
+    @property
+    def finite(self) -> np.ndarray:
+        """(n, n) boolean: pairs that may be edges (off-diagonal and not blocked)."""
+        f = np.isfinite(self.lengths)
+        np.fill_diagonal(f, False)
+        return f
+
+    @property
+    def blocked(self) -> list[tuple[int, int]]:
+        """Blocked pairs (i, j) with i < j."""
+        i, j = np.nonzero(np.triu(~np.isfinite(self.lengths), 1))
+        return [(int(a), int(b)) for a, b in zip(i, j, strict=True)]
+
+    def tour_length(self, order: np.ndarray | list[int]) -> float:
+        """Length of a tour given as a visiting order [m] (``inf`` if it uses a blocked pair)."""
+        return float(self.tour_lengths(np.asarray(order, dtype=int)[None, :])[0])
+
+    def tour_lengths(self, orders: np.ndarray) -> np.ndarray:
+        """Lengths of many tours, ``orders`` shape (m, n) → (m,) [m]."""
+        orders = np.asarray(orders, dtype=int)
+        d = self.lengths
+        total = d[orders[:, :-1], orders[:, 1:]].sum(axis=1)
+        if self.closed and orders.shape[1] > 1:
+            total = total + d[orders[:, -1], orders[:, 0]]
+        return total
+
+    def is_tour(self, order: np.ndarray | list[int]) -> bool:
+        """Whether ``order`` is a permutation of all targets starting at :attr:`first`."""
+        o = np.asarray(order)
+        return (
+            o.shape == (self.n,)
+            and int(o[0]) == self.first
+            and np.array_equal(np.sort(o), np.arange(self.n))
+        )
+
+    def check_feasible(self) -> None:
+        """Raise when a simple necessary condition for a feasible tour fails.
+
+        Closed tours need every target to have at least two unblocked neighbours, open tours at
+        least one, and the unblocked pairs must connect all targets. Passing this check does not
+        prove a tour exists (the exact solver does, for small instances).
+
+        Raises:
+            InfeasibleError: Naming the target or the disconnected group of targets.
+        """
+        n = self.n
+        if n <= 1:
+            return
+        finite = self.finite
+        degree = finite.sum(axis=1)
+        need = 2 if self.closed and n >= 3 else 1
+        for k in range(n):
+            if degree[k] < need:
+                free = [int(j) for j in np.nonzero(finite[k])[0]]
+                raise InfeasibleError(
+                    f"no collision-free tour: {self.names[k]} (index {k}) has "
+                    f"{degree[k]} unblocked neighbour{'s' if degree[k] != 1 else ''} "
+                    f"{free}, a {'closed' if self.closed else 'open'} tour needs {need}"
+                )
+        seen = np.zeros(n, dtype=bool)
+        seen[self.first] = True
+        frontier = [self.first]
+        while frontier:
+            nxt = np.nonzero(finite[frontier].any(axis=0) & ~seen)[0]
+            seen[nxt] = True
+            frontier = list(nxt)
+        if not seen.all():
+            cut = [int(k) for k in np.nonzero(~seen)[0]]
+            raise InfeasibleError(
+                f"no collision-free tour: targets {cut} cannot be reached from target "
+                f"{self.first} through unblocked pairs"
+            )
+
+    def normalise(self, order: np.ndarray) -> np.ndarray:
+        """Rotate a closed tour so that it starts at :attr:`first` (open tours unchanged)."""
+        o = np.asarray(order, dtype=int)
+        if self.closed:
+            k = int(np.nonzero(o == self.first)[0][0])
+            o = np.roll(o, -k)
+        return o
