@@ -109,7 +109,9 @@ class Fields:
         if key in self.table:
             return self.table[key]
         if default is _MISSING:
-            raise self.fail(key, "missing required key")
+            close = difflib.get_close_matches(key, [k for k in self.table if isinstance(k, str)], 1)
+            hint = f" (is {close[0]!r} a misspelling of it?)" if close else ""
+            raise self.fail(key, f"missing required key{hint}")
         return default
 
     def finish(self) -> None:

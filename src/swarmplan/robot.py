@@ -32,6 +32,15 @@ class _ChainStep:
     translation: np.ndarray  # (3,) constant translation [m]
     kind: str
     index: int  # column of q
+    affine: np.ndarray  # (4, 4): [vᵀ 1] · affine = [(R v + t)ᵀ 1]
+
+
+def _chain_step(rotation: np.ndarray, translation: np.ndarray, kind: str, index: int) -> _ChainStep:
+    affine = np.zeros((4, 4))
+    affine[:3, :3] = rotation.T
+    affine[3, :3] = translation
+    affine[3, 3] = 1.0
+    return _ChainStep(rotation, translation, kind, index, affine)
 
 
 def _basis_with_z(axis: np.ndarray) -> np.ndarray:
@@ -170,7 +179,7 @@ class Robot:
             after = bases[k - 2].T if k > 1 else np.eye(3)
             rotation = after @ placement.rotation @ B
             translation = after @ placement.translation
-            steps.append(_ChainStep(rotation, translation, kinds[k - 1], model.joints[k].idx_q))
+            steps.append(_chain_step(rotation, translation, kinds[k - 1], model.joints[k].idx_q))
         self._tip = bases[-1].T @ tip.translation if bases else tip.translation.copy()
         return steps
 
@@ -383,20 +392,24 @@ class Robot:
         if Q.ndim != 2 or Q.shape[1] != self.nq:
             raise ValueError(f"expected configurations of shape (N, {self.nq}), got {Q.shape}")
         n = Q.shape[0]
-        C, S = np.cos(Q.T), np.sin(Q.T)
-        v = np.repeat(self._tip[:, None], n, axis=1)
-        for step in self._chain:
-            i = step.index
+        # Rows of the buffers are homogeneous points [x, y, z, 1]; (x, y) doubles as the complex
+        # number x + iy, so a turn about z is one complex multiply by e^{iq}, and the constant
+        # placement to the next joint one (N×4)·(4×4) matrix product.
+        QT = Q.T
+        E = np.empty((self.nq, n, 1), dtype=complex)  # e^{iq}, one (N, 1) column per joint
+        np.cos(QT, out=E.real[:, :, 0])
+        np.sin(QT, out=E.imag[:, :, 0])
+        buffers = np.ones((2, n, 4))
+        planes = [b[:, 0:2].view(complex) for b in buffers]  # (N, 1) complex views on x, y
+        buffers[0, :, :3] = self._tip
+        for k, step in enumerate(self._chain):
+            src = k % 2
             if step.kind == _REVOLUTE:
-                c, s = C[i], S[i]
-                x = c * v[0] - s * v[1]
-                v[1] = s * v[0] + c * v[1]
-                v[0] = x
+                np.multiply(planes[src], E[step.index], out=planes[src])
             else:
-                v[2] += Q[:, i]
-            v = step.rotation @ v
-            v += step.translation[:, None]
-        return v.T
+                buffers[src, :, 2] += QT[step.index]
+            np.dot(buffers[src], step.affine, out=buffers[1 - src])
+        return buffers[len(self._chain) % 2, :, :3]  # a view on a fresh buffer
 
     def __repr__(self) -> str:
         return f"Robot({self.source!r}, nq={self.nq}, ee_frame={self.ee_frame!r})"
