@@ -56,8 +56,8 @@ class PSOSettings:
 
     @classmethod
     def fast(cls) -> PSOSettings:
-        """The same budget as :meth:`QPSOSettings.fast`: 24 particles, 30 iterations."""
-        return cls(particles=24, iterations=30, patience=6)
+        """The same budget as :meth:`QPSOSettings.fast`: 20 particles, 20 iterations."""
+        return cls(particles=20, iterations=20, patience=5)
 
 
 def solve_pso(

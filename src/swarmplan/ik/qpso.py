@@ -65,7 +65,7 @@ class QPSOSettings:
     @classmethod
     def fast(cls) -> QPSOSettings:
         """Efficient preset: a small swarm for a few iterations finds the basin, then refine."""
-        return cls(particles=24, iterations=30, alpha=1.0, alpha_end=0.5, patience=6)
+        return cls(particles=20, iterations=20, alpha=1.0, alpha_end=0.5, patience=5)
 
     def with_refine(self, **changes: object) -> QPSOSettings:
         """A copy with some refinement settings changed."""

@@ -43,6 +43,9 @@ class RefineSettings:
         minimize_movement: Run the SLSQP minimum-movement stage.
         polish_iterations: SLSQP iteration cap.
         goal_factor: Projection stops once ``error ≤ goal_factor · tolerance``.
+        from_previous: Also project from the previous configuration and keep whichever of
+            the two polished solutions moves less (a cheap guard for small swarms whose best
+            has not yet settled in the least-movement basin).
     """
 
     enabled: bool = True
@@ -52,6 +55,7 @@ class RefineSettings:
     minimize_movement: bool = True
     polish_iterations: int = 100
     goal_factor: float = 1e-2
+    from_previous: bool = True
 
 
 @dataclass(frozen=True)
@@ -268,16 +272,29 @@ def refine(
         if err <= problem.tolerance:
             break
     reached = best_err <= problem.tolerance
-    if reached and settings.minimize_movement:
-        q_pol = polish(kin, problem, best_q, settings.polish_iterations)
-        q_pol, err_pol, steps = project(kin, problem, q_pol, settings.max_steps, goal)
+    if not reached:
+        return Refined(best_q, float(best_err), False, used, total_steps)
+    solutions = [best_q]
+    if settings.from_previous:
+        q, err, steps = project(kin, problem, problem.previous, settings.max_steps, goal)
         total_steps += steps
-        if (
-            err_pol <= problem.tolerance
-            and _movement_cost(problem, q_pol) < _movement_cost(problem, best_q)
-            and _clear_enough(problem, q_pol)
-        ):
-            best_q, best_err = q_pol, err_pol
-    return Refined(
-        q=best_q, error=float(best_err), reached=bool(reached), starts=used, steps=total_steps
-    )
+        used += 1
+        if err <= problem.tolerance and _clear_enough(problem, q):
+            solutions.append(q)
+    best_q, best_err, best_move = None, np.inf, np.inf
+    for q in solutions:
+        err = float(np.linalg.norm(problem.target - kin.position_jacobian(q)[0]))
+        if settings.minimize_movement:
+            q_pol = polish(kin, problem, q, settings.polish_iterations)
+            q_pol, err_pol, steps = project(kin, problem, q_pol, settings.max_steps, goal)
+            total_steps += steps
+            if (
+                err_pol <= problem.tolerance
+                and _movement_cost(problem, q_pol) < _movement_cost(problem, q)
+                and _clear_enough(problem, q_pol)
+            ):
+                q, err = q_pol, err_pol
+        move = _movement_cost(problem, q)
+        if move < best_move:
+            best_q, best_err, best_move = q, err, move
+    return Refined(best_q, float(best_err), True, used, total_steps)

@@ -1,0 +1,84 @@
+"""Benchmark position IK on UR5 and Panda: QPSO+refinement vs PSO+refinement vs Pinocchio DLS.
+
+Targets are FK of random configurations inside the limits (so every target is reachable); each
+is solved from a different random configuration. Reports the success rate (error ≤ 1e-6 mm),
+median and 95th-percentile time, and each time as a ratio to DLS measured in the same run.
+
+    .venv/bin/python scripts/bench_ik.py              # quick: 100 targets per robot
+    .venv/bin/python scripts/bench_ik.py --n 1000     # the acceptance run
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from swarmplan.ik import DLSSettings, IKProblem, PSOSettings, QPSOSettings, solve_dls
+from swarmplan.ik import solve_pso, solve_qpso
+from swarmplan.robot import Robot
+
+TOL_M = 1e-9  # 1e-6 mm
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=100, help="targets per robot")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--robots", nargs="+", default=["ur5", "panda"])
+    parser.add_argument("--no-polish", action="store_true", help="skip the movement stage")
+    args = parser.parse_args()
+    qpso = QPSOSettings.fast()
+    pso = PSOSettings.fast()
+    if args.no_polish:
+        qpso = qpso.with_refine(minimize_movement=False)
+        pso = replace(pso, refine=qpso.refine)
+    no_swarm = replace(qpso, particles=1, iterations=0)
+    solvers = {
+        "qpso+refine (fast)": lambda p, s: solve_qpso(p, qpso, s),
+        "pso+refine (fast)": lambda p, s: solve_pso(p, pso, s),
+        "dls (pinocchio)": lambda p, s: solve_dls(p, DLSSettings(), s),
+        # no swarm: LM from the previous configuration + the movement polish (QPSO's share)
+        "refine only": lambda p, s: solve_qpso(p, no_swarm, s),
+    }
+    for name in args.robots:
+        robot = Robot.load(name)
+        rng = np.random.default_rng(args.seed)
+        lo, hi = robot.lower, robot.upper
+        goals = rng.uniform(lo, hi, size=(args.n, robot.nq))
+        starts = rng.uniform(lo, hi, size=(args.n, robot.nq))
+        targets = robot.fk_batch(goals)
+        problems = [IKProblem.build(robot, t, q, tolerance=TOL_M) for t, q in zip(targets, starts)]
+        # warm-up (imports, caches)
+        for solve in solvers.values():
+            solve(problems[0], 0)
+        stats = {}
+        for label, solve in solvers.items():
+            times, ok, movement, before = [], 0, [], []
+            for k, problem in enumerate(problems):
+                t0 = time.perf_counter()
+                r = solve(problem, args.seed + k)
+                times.append(time.perf_counter() - t0)
+                assert robot.within_limits(r.q)
+                ok += r.reached and r.error <= TOL_M
+                movement.append(r.movement_deg)
+                before.append(r.error_before_refinement)
+            stats[label] = (np.array(times), ok, np.array(movement), np.array(before))
+        dls_median = np.median(stats["dls (pinocchio)"][0])
+        print(f"\n{name} (nq={robot.nq}), {args.n} random reachable targets, tol 1e-6 mm")
+        print(
+            f"{'solver':22s} {'success':>9s} {'median ms':>10s} {'p95 ms':>8s} "
+            f"{'x DLS':>7s} {'median Σ|Δθ| deg':>17s} {'median err before':>18s}"
+        )
+        for label, (times, ok, movement, before) in stats.items():
+            print(
+                f"{label:22s} {100 * ok / args.n:8.1f}% {1e3 * np.median(times):10.2f} "
+                f"{1e3 * np.percentile(times, 95):8.2f} {np.median(times) / dls_median:7.2f} "
+                f"{np.median(movement):17.1f} {1e3 * np.median(before):15.3g} mm"
+            )
+
+
+if __name__ == "__main__":
+    main()
