@@ -16,8 +16,15 @@ from dataclasses import replace
 
 import numpy as np
 
-from swarmplan.ik import DLSSettings, IKProblem, PSOSettings, QPSOSettings, solve_dls
-from swarmplan.ik import solve_pso, solve_qpso
+from swarmplan.ik import (
+    DLSSettings,
+    IKProblem,
+    PSOSettings,
+    QPSOSettings,
+    solve_dls,
+    solve_pso,
+    solve_qpso,
+)
 from swarmplan.robot import Robot
 
 TOL_M = 1e-9  # 1e-6 mm
@@ -50,7 +57,10 @@ def main() -> None:
         goals = rng.uniform(lo, hi, size=(args.n, robot.nq))
         starts = rng.uniform(lo, hi, size=(args.n, robot.nq))
         targets = robot.fk_batch(goals)
-        problems = [IKProblem.build(robot, t, q, tolerance=TOL_M) for t, q in zip(targets, starts)]
+        problems = [
+            IKProblem.build(robot, t, q, tolerance=TOL_M)
+            for t, q in zip(targets, starts, strict=True)
+        ]
         # warm-up (imports, caches)
         for solve in solvers.values():
             solve(problems[0], 0)
