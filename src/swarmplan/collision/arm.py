@@ -1,0 +1,232 @@
+"""Whole-arm collision checks: the robot's collision geometry and the obstacles in one model.
+
+One Pinocchio ``GeometryModel`` holds the robot's URDF collision geometry (copied, never mutated)
+plus every obstacle (on the universe joint, at its world pose). Collision pairs:
+
+- every robot geometry with every obstacle, with coal's ``security_margin`` set to
+  ``link_margin``: a link closer than ``link_margin`` to an obstacle is a collision;
+- self-collision: every pair of robot geometries on joints that are neither the same joint nor
+  parent and child (several geometry objects hang on one joint: the Table-1 tool sphere sits on
+  joint 5 through a fixed joint), minus the pairs an SRDF disables (``robot.srdf_path``). Self
+  pairs use no margin: links may come close but not touch.
+
+:meth:`ArmChecker.configs_clear` is the batched path swarms and motions call: the booleans come
+from ``pin.computeCollisionsInParallel`` on a ``GeometryPool`` (C++ threads, no Python per
+pair), the clearances from one ``pin.computeDistances`` call per configuration on a second model
+that holds only the link–obstacle pairs (``scripts/bench_collision.py`` measures both against the
+one-by-one :meth:`ArmChecker.config_clear`).
+
+Decision: ``min_distance`` is the clearance between the links and the *obstacles* (the quantity
+``link_margin`` constrains); self-collision only makes a configuration not clear.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from swarmplan.obstacles import CoalObstacle, as_coal_obstacles, build_obstacles
+
+
+@dataclass(frozen=True)
+class ConfigCheck:
+    """Whole-arm check of one configuration.
+
+    Attributes:
+        clear: No link within ``link_margin`` of an obstacle and no self-collision.
+        min_distance: Smallest signed distance between a link and an obstacle [m]
+            (``inf`` without obstacles; negative: penetration).
+        link: The link (frame) of the closest link–obstacle pair, or of the first colliding
+            pair when not clear.
+        obstacle: The obstacle of that pair; for a self-collision, the other link.
+        self_collision: Whether the reported pair is two links of the arm.
+    """
+
+    clear: bool
+    min_distance: float
+    link: str
+    obstacle: str
+    self_collision: bool = False
+
+
+@dataclass(frozen=True)
+class ConfigsCheck:
+    """Whole-arm check of many configurations.
+
+    Attributes:
+        clear: Per configuration, shape (N,) bool.
+        min_distance: Link–obstacle clearance per configuration, shape (N,) [m]
+            (``nan`` when distances were not requested, ``inf`` without obstacles).
+    """
+
+    clear: np.ndarray
+    min_distance: np.ndarray
+
+
+class ArmChecker:
+    """Collision checks of the whole arm against obstacles and itself.
+
+    Args:
+        robot: The robot (its collision model is copied).
+        obstacles: Coal obstacles (:func:`~swarmplan.obstacles.build_obstacles`) or scene shapes.
+        link_margin: Clearance every link keeps from obstacles [m].
+        n_threads: Threads for the batched check (default: the machine's CPU count).
+    """
+
+    def __init__(
+        self,
+        robot,
+        obstacles: Sequence[CoalObstacle] | Sequence = (),
+        link_margin: float = 0.0,
+        n_threads: int | None = None,
+    ) -> None:
+        if link_margin < 0:
+            raise ValueError(f"link_margin must be >= 0, got {link_margin}")
+        self.robot = robot
+        self.obstacles = as_coal_obstacles(obstacles)
+        self.link_margin = float(link_margin)
+        self.n_threads = max(1, int(n_threads or os.cpu_count() or 1))
+        model = robot.model
+        self._model = model
+        self._data = model.createData()
+        gm = robot.collision_model.copy()
+        gm.removeAllCollisionPairs()
+        self.n_robot_geoms = gm.ngeoms
+        self._names = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
+        for o in self.obstacles:
+            gm.addGeometryObject(
+                pin.GeometryObject(f"obstacle/{o.name}", 0, 0, o.placement, o.geometry)
+            )
+            self._names.append(o.name)
+        n_rob = self.n_robot_geoms
+        joints = [g.parentJoint for g in gm.geometryObjects]
+        parents = list(model.parents)
+        for a in range(n_rob):
+            for b in range(a + 1, n_rob):
+                ja, jb = joints[a], joints[b]
+                if ja != jb and parents[ja] != jb and parents[jb] != ja:
+                    gm.addCollisionPair(pin.CollisionPair(a, b))
+        if robot.srdf_path:
+            pin.removeCollisionPairs(model, gm, str(robot.srdf_path))
+        for a in range(n_rob):
+            for b in range(n_rob, gm.ngeoms):
+                gm.addCollisionPair(pin.CollisionPair(a, b))
+        self.geometry_model = gm
+        self._is_obstacle_pair = np.array([p.second >= n_rob for p in gm.collisionPairs], bool)
+        self.geometry_data = self._new_data(gm)
+        self._pool = pin.GeometryPool(model, gm, self.n_threads)
+        for gd in self._pool.getGeometryDatas():
+            self._set_margins(gd)
+        # A second model with only the link–obstacle pairs, for clearances.
+        dm = gm.copy()
+        dm.removeAllCollisionPairs()
+        for a in range(n_rob):
+            for b in range(n_rob, dm.ngeoms):
+                dm.addCollisionPair(pin.CollisionPair(a, b))
+        self._distance_model = dm
+        self._distance_data = pin.GeometryData(dm)
+        from swarmplan.collision.motion import lever_arms
+
+        self.lever_arms = lever_arms(robot)
+        """Per joint, the farthest any collision geometry point can be from its axis [m/rad]."""
+
+    @classmethod
+    def from_scene(cls, scene, n_threads: int | None = None) -> ArmChecker:
+        """The checker of a scene: its robot, obstacles and ``[collision] link_margin``."""
+        return cls(
+            scene.robot,
+            build_obstacles(scene.obstacles, scene.path),
+            scene.settings["collision"].link_margin,
+            n_threads,
+        )
+
+    def _new_data(self, gm: pin.GeometryModel) -> pin.GeometryData:
+        gd = pin.GeometryData(gm)
+        self._set_margins(gd)
+        return gd
+
+    def _set_margins(self, gd: pin.GeometryData) -> None:
+        for k, is_obstacle in enumerate(self._is_obstacle_pair):
+            gd.collisionRequests[k].security_margin = self.link_margin if is_obstacle else 0.0
+
+    @property
+    def collision_pairs(self) -> list[tuple[str, str]]:
+        """Checked pairs as (geometry, geometry) names."""
+        objs = self.geometry_model.geometryObjects
+        return [
+            (objs[p.first].name, objs[p.second].name) for p in self.geometry_model.collisionPairs
+        ]
+
+    def _check_q(self, q: np.ndarray) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.robot.nq,):
+            raise ValueError(f"expected a configuration of {self.robot.nq} values, got {q.shape}")
+        return q
+
+    def _closest_obstacle(self, q: np.ndarray) -> tuple[float, int, int]:
+        dm, dd = self._distance_model, self._distance_data
+        k = pin.computeDistances(self._model, self._data, dm, dd, q)
+        pair = dm.collisionPairs[k]
+        return float(dd.distanceResults[k].min_distance), pair.first, pair.second
+
+    def config_clear(self, q: np.ndarray) -> ConfigCheck:
+        """Check one configuration ``q`` [rad or m]: clearance and the closest link/obstacle."""
+        q = self._check_q(q)
+        gm, gd = self.geometry_model, self.geometry_data
+        pin.computeCollisions(self._model, self._data, gm, gd, q, False)
+        hits = [k for k, r in enumerate(gd.collisionResults) if r.isCollision()]
+        if self.obstacles:
+            distance, a, b = self._closest_obstacle(q)
+            link, other = self._names[a], self._names[b]
+        else:
+            distance, link, other = float("inf"), "", ""
+        obstacle_hits = [k for k in hits if self._is_obstacle_pair[k]]
+        self_hits = [k for k in hits if not self._is_obstacle_pair[k]]
+        if not obstacle_hits and self_hits:
+            pair = gm.collisionPairs[self_hits[0]]
+            return ConfigCheck(
+                False, distance, self._names[pair.first], self._names[pair.second], True
+            )
+        return ConfigCheck(not hits, distance, link, other, False)
+
+    def configs_clear(self, Q: np.ndarray, distances: bool = True) -> ConfigsCheck:
+        """Check many configurations at once.
+
+        Args:
+            Q: Configurations, shape (N, nq) [rad or m].
+            distances: Also compute each configuration's link–obstacle clearance (skip it
+                when only the booleans are needed: about twice as fast).
+        """
+        Q = np.asarray(Q, dtype=float)
+        if Q.ndim != 2 or Q.shape[1] != self.robot.nq:
+            raise ValueError(
+                f"expected configurations of shape (N, {self.robot.nq}), got {Q.shape}"
+            )
+        n = len(Q)
+        if n == 0:
+            return ConfigsCheck(np.zeros(0, bool), np.zeros(0))
+        hit = pin.computeCollisionsInParallel(
+            self.n_threads, self._pool, np.asfortranarray(Q.T), False, False
+        )
+        clear = ~np.asarray(hit, dtype=bool).reshape(n)
+        if not distances:
+            return ConfigsCheck(clear, np.full(n, np.nan))
+        if not self.obstacles:
+            return ConfigsCheck(clear, np.full(n, np.inf))
+        model, data = self._model, self._data
+        dm, dd = self._distance_model, self._distance_data
+        results = dd.distanceResults
+        out = np.empty(n)
+        for i, q in enumerate(Q):
+            out[i] = results[pin.computeDistances(model, data, dm, dd, q)].min_distance
+        return ConfigsCheck(clear, out)
+
+    def motion_clear(self, waypoints: np.ndarray):
+        """Check a joint-space polyline; see :func:`swarmplan.collision.motion.motion_clear`."""
+        from swarmplan.collision.motion import motion_clear
+
+        return motion_clear(self, waypoints)

@@ -1,0 +1,118 @@
+"""Exact distance between a straight end-effector segment and the obstacles (coal, not sampled).
+
+The segment p→q is a ``coal.Capsule`` of radius 0 (coal accepts it: a swept point) and length
+``|q − p|``, centred on the midpoint with its local z along ``q − p``; ``p == q`` gives a
+zero-length capsule, i.e. a point. Its distance to each obstacle is coal's signed distance
+(GJK for separated shapes, EPA penetration depth, negative, for overlapping primitives) with the
+GJK tolerance lowered to :data:`~swarmplan.obstacles.GJK_TOLERANCE` so results are exact to
+about 1e-11 m.
+
+Decision (the paper's rule made robust): a segment is **clear** when its distance to every
+obstacle exceeds ``margin`` by more than :data:`CONTACT_TOLERANCE`. Touching, grazing, or lying
+exactly at ``margin`` counts as blocked; with ``margin = 0`` this is the paper's "an edge that
+meets a cylinder is blocked". The margin is applied to the distance of a zero-radius segment,
+which is the same as testing a capsule of radius ``margin`` for contact.
+
+Meshes are surfaces for coal: a segment whose endpoint lies inside a closed mesh is reported with a
+negative distance (the endpoint's depth), see :meth:`CoalObstacle.point_clearance`. A segment
+between two outside points that never touches the surface cannot pass through the interior.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+
+from swarmplan.obstacles import GJK_TOLERANCE, CoalObstacle, as_coal_obstacles
+
+CONTACT_TOLERANCE = 1e-9
+"""Distances within this of ``margin`` count as touching [m]."""
+
+
+@dataclass(frozen=True)
+class SegmentCheck:
+    """Result of checking one straight segment against the obstacles.
+
+    Attributes:
+        clear: Whether the segment stays more than ``margin`` away from every obstacle.
+        min_distance: Smallest signed distance to any obstacle [m] (negative: overlap;
+            ``inf`` without obstacles).
+        obstacle: Name of the closest obstacle (``None`` without obstacles).
+        obstacle_index: Its index in the obstacle list (``None`` without obstacles).
+        distances: Signed distance to each obstacle, shape (n_obstacles,) [m].
+    """
+
+    clear: bool
+    min_distance: float
+    obstacle: str | None
+    obstacle_index: int | None
+    distances: np.ndarray
+
+
+def segment_transform(p: np.ndarray, q: np.ndarray) -> tuple[float, coal.Transform3s]:
+    """Length [m] and placement of a capsule along p→q (centred, local z along q − p)."""
+    d = q - p
+    length = float(np.linalg.norm(d))
+    if length == 0.0:
+        return 0.0, coal.Transform3s(np.eye(3), 0.5 * (p + q))
+    z = d / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    R = np.column_stack([x, np.cross(z, x), z])
+    return length, coal.Transform3s(R, 0.5 * (p + q))
+
+
+def segment_distances(
+    p: np.ndarray, q: np.ndarray, obstacles: Sequence[CoalObstacle]
+) -> np.ndarray:
+    """Signed distance from the segment p→q [m] to each obstacle, shape (n_obstacles,) [m]."""
+    p = np.asarray(p, dtype=float).reshape(3)
+    q = np.asarray(q, dtype=float).reshape(3)
+    length, tf = segment_transform(p, q)
+    capsule = coal.Capsule(0.0, length)
+    out = np.empty(len(obstacles))
+    for k, obstacle in enumerate(obstacles):
+        req, res = coal.DistanceRequest(), coal.DistanceResult()
+        req.gjk_tolerance = GJK_TOLERANCE
+        out[k] = coal.distance(capsule, tf, obstacle.geometry, obstacle.coal_transform, req, res)
+        if obstacle.mesh is not None and out[k] > 0.0:
+            ends = obstacle.point_clearance(np.stack([p, q]))
+            if ends.min() < 0.0:
+                out[k] = float(ends.min())
+    return out
+
+
+def segment_clear(
+    p: np.ndarray,
+    q: np.ndarray,
+    margin: float = 0.0,
+    obstacles: Sequence[CoalObstacle] | Sequence = (),
+) -> SegmentCheck:
+    """Whether the straight segment p→q stays more than ``margin`` away from every obstacle.
+
+    Args:
+        p: Segment start [m], shape (3,).
+        q: Segment end [m], shape (3,) (``p == q`` checks a point).
+        margin: Required clearance [m] (0: the segment may not touch an obstacle).
+        obstacles: :class:`~swarmplan.obstacles.CoalObstacle` objects (or scene shapes, which
+            are built on the fly; build once with :func:`~swarmplan.obstacles.build_obstacles`
+            when checking many segments).
+
+    Returns:
+        The check, with the minimum signed distance and the closest obstacle.
+    """
+    if margin < 0:
+        raise ValueError(f"margin must be >= 0, got {margin}")
+    obstacles = as_coal_obstacles(obstacles)
+    distances = segment_distances(p, q, obstacles)
+    if len(distances) == 0:
+        return SegmentCheck(True, float("inf"), None, None, distances)
+    k = int(np.argmin(distances))
+    d = float(distances[k])
+    return SegmentCheck(
+        d > margin + CONTACT_TOLERANCE, d, obstacles[k].name, obstacles[k].index, distances
+    )
