@@ -64,6 +64,8 @@ class DistanceMatrix:
         nearest: Index of the obstacle closest to each segment, shape (n, n) (−1: none).
         margin: The clearance a segment had to keep [m].
         obstacles: Names of the obstacles, in scene order.
+        per_obstacle: Signed clearance of each segment from each obstacle,
+            shape (n, n, n_obstacles) [m] (the diagonal: each target's).
     """
 
     lengths: np.ndarray
@@ -72,6 +74,16 @@ class DistanceMatrix:
     nearest: np.ndarray
     margin: float
     obstacles: tuple[str, ...]
+    per_obstacle: np.ndarray
+
+    def blocking(self, i: int, j: int) -> list[str]:
+        """Names of the obstacles that block the segment between targets i and j."""
+        d = self.per_obstacle[i, j]
+        return [
+            n
+            for n, v in zip(self.obstacles, d, strict=True)
+            if v <= self.margin + CONTACT_TOLERANCE
+        ]
 
     @property
     def pairs(self) -> int:
@@ -149,13 +161,18 @@ def distance_matrix_from(
     min_distance = np.full((n, n), np.inf)
     nearest = np.full((n, n), -1, dtype=int)
     blocked = []
+    per = np.full((n, n, len(obstacles)), np.inf)
     if obstacles:
         clearance = target_clearance(targets, obstacles)
+        per[np.arange(n), np.arange(n)] = np.column_stack(
+            [o.point_clearance(targets) for o in obstacles]
+        )
         min_distance[np.arange(n), np.arange(n)] = clearance.distance
         nearest[np.arange(n), np.arange(n)] = clearance.obstacle
         for i in range(n):
             for j in range(i + 1, n):
                 d = segment_distances(targets[i], targets[j], obstacles)
+                per[i, j] = per[j, i] = d
                 k = int(np.argmin(d))
                 min_distance[i, j] = min_distance[j, i] = d[k]
                 nearest[i, j] = nearest[j, i] = k
@@ -163,11 +180,10 @@ def distance_matrix_from(
                     blocked.append((i, j))
                     lengths[i, j] = lengths[j, i] = np.inf
     np.fill_diagonal(lengths, 0.0)
-    for a in (lengths, min_distance, nearest):
+    for a in (lengths, min_distance, nearest, per):
         a.setflags(write=False)
-    return DistanceMatrix(
-        lengths, blocked, min_distance, nearest, float(margin), tuple(o.name for o in obstacles)
-    )
+    names = tuple(o.name for o in obstacles)
+    return DistanceMatrix(lengths, blocked, min_distance, nearest, float(margin), names, per)
 
 
 def distance_matrix(scene) -> DistanceMatrix:
