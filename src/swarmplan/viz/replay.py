@@ -1,0 +1,170 @@
+"""Replay a saved ``plan.json`` in the viewer: its scene, tour and the whole motion as animation.
+
+The reader takes only what the viewer needs and ignores other keys, so it keeps working as the
+plan format grows. The scene is reloaded from ``scene_file`` (relative to the plan's folder, or
+absolute) for the robot and the obstacles; the plan's joint names must match that robot's.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from swarmplan.errors import InputError
+from swarmplan.fields import Fields
+from swarmplan.scene import Scene, load_scene
+from swarmplan.viz.animation import AnimationSummary, animate, keyframe_indices
+from swarmplan.viz.draw import ROOT, polyline, show_scene, show_tour
+from swarmplan.viz.viewer import Viewer
+
+COLLIDING_RGB = (0.90, 0.05, 0.05)
+"""End-effector path of a motion the plan reports as not clear (red)."""
+
+
+@dataclass(frozen=True)
+class MotionReplay:
+    """One motion of a plan.
+
+    Attributes:
+        source: Target index it leaves, or ``"start"``.
+        target: Target index it reaches.
+        waypoints: Joint values, shape (m, nq) [rad or m].
+        clear: Whether the plan found the whole arm clear along it.
+    """
+
+    source: int | str
+    target: int
+    waypoints: np.ndarray
+    clear: bool
+
+
+@dataclass(frozen=True)
+class PlanReplay:
+    """What the viewer replays from a plan file.
+
+    Attributes:
+        path: The plan file.
+        scene: The scene reloaded from the plan's ``scene_file``.
+        order: Target indices in tour order.
+        closed: Whether the tour returns to its first target.
+        start: Start configuration [rad or m].
+        motions: The motions in execution order.
+    """
+
+    path: Path
+    scene: Scene
+    order: tuple[int, ...]
+    closed: bool
+    start: np.ndarray
+    motions: tuple[MotionReplay, ...]
+
+    def waypoints(self) -> tuple[np.ndarray, np.ndarray]:
+        """All motions joined, shape (M, nq) [rad or m], and the index where each motion ends.
+
+        A motion's first waypoint is dropped when it repeats the previous motion's last one.
+        """
+        parts, ends, count = [], [], 0
+        previous = None
+        for motion in self.motions:
+            w = motion.waypoints
+            if previous is not None and len(w) and np.allclose(w[0], previous, atol=1e-9):
+                w = w[1:]
+            if len(w):
+                parts.append(w)
+                count += len(w)
+                previous = w[-1]
+            ends.append(count - 1)
+        if not parts:
+            return self.start.reshape(1, -1).copy(), np.zeros(0, dtype=int)
+        return np.vstack(parts), np.asarray(ends, dtype=int)
+
+
+def _joint_factors(scene: Scene) -> np.ndarray:
+    """File value → SI per joint: degrees → rad (revolute), scene unit → m (prismatic)."""
+    return np.array(
+        [np.deg2rad(1.0) if k == "revolute" else scene.scale for k in scene.robot.joint_kinds]
+    )
+
+
+def load_plan_replay(path: str | Path) -> PlanReplay:
+    """Read a ``plan.json`` and reload its scene.
+
+    Raises:
+        InputError: If the file is missing, not JSON, lacks a needed field, or does not match
+            its scene's robot (one line naming the file and field).
+    """
+    path = Path(path)
+    try:
+        table = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise InputError("plan file not found", file=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"cannot read: {exc}", file=str(path)) from None
+    except json.JSONDecodeError as exc:
+        raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
+    if not isinstance(table, dict):
+        raise InputError("expected a JSON object", file=str(path))
+    fields = Fields(table, str(path), error=InputError)
+    scene_path = fields.path_value("scene_file", path.parent)
+    if not scene_path.is_file():
+        raise fields.fail("scene_file", f"scene file not found: {scene_path}")
+    scene = load_scene(scene_path)
+    robot = scene.robot
+    joints = fields.sub("robot").raw("joints", None)
+    if joints is not None and list(joints) != robot.joint_names:
+        raise fields.fail(
+            "robot.joints",
+            f"joints {joints} do not match the scene's robot ({', '.join(robot.joint_names)})",
+        )
+    factors = _joint_factors(scene)
+    n = len(scene.targets)
+    tour = fields.sub("tour")
+    order = [int(v) for v in tour.vector("order")]
+    for k, index in enumerate(order):
+        if not 0 <= index < n or index != tour.table["order"][k]:
+            raise tour.fail(f"order[{k}]", f"expected a target index in 0..{n - 1}, got {index}")
+    closed = tour.boolean("closed", scene.closed)
+    start = (
+        fields.vector("start_deg", robot.nq) * factors if fields.has("start_deg") else scene.start
+    )
+    motions = []
+    for item in fields.subs("motions"):
+        source = item.raw("from")
+        if source != "start":
+            source = int(item.check_number(source, "from", integer=True))
+        target = item.integer("to")
+        waypoints = item.matrix("waypoints_deg", robot.nq) * factors
+        motions.append(MotionReplay(source, target, waypoints, item.boolean("clear", True)))
+    return PlanReplay(path, scene, tuple(order), closed, start, tuple(motions))
+
+
+def show_plan(
+    viewer: Viewer, replay: PlanReplay, fps: float = 30.0, max_frames: int = 900
+) -> AnimationSummary:
+    """Draw a plan's scene and tour and send its motions as one animation.
+
+    Args:
+        viewer: The viewer.
+        replay: The plan (see :func:`load_plan_replay`).
+        fps: Keyframes per second of playback [1/s].
+        max_frames: Thin the waypoints to about this many keyframes (each motion's last
+            waypoint, i.e. each target configuration, is kept).
+
+    Returns:
+        What the animation holds.
+    """
+    scene = replay.scene
+    robot = scene.robot
+    show_scene(viewer, scene, q=replay.start)
+    show_tour(viewer, scene, replay.order, replay.closed, start_point=robot.fk(replay.start))
+    viewer[f"{ROOT}/collisions"].delete()
+    for k, motion in enumerate(replay.motions):
+        if not motion.clear and len(motion.waypoints):
+            trace = robot.fk_batch(motion.waypoints)
+            polyline(viewer, f"{ROOT}/collisions/{k}", trace, COLLIDING_RGB)
+    waypoints, ends = replay.waypoints()
+    keep = keyframe_indices(len(waypoints), max_frames, keep=ends.tolist())
+    return animate(viewer, robot, waypoints[keep], fps=fps)

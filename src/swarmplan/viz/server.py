@@ -1,0 +1,44 @@
+"""A meshcat server bound to 127.0.0.1 only: ``python -m swarmplan.viz.server``.
+
+meshcat 0.3.2's ``meshcat.servers.zmqserver`` binds ZeroMQ to 127.0.0.1 but lets Tornado serve
+HTTP on every interface. This entry point runs the same bridge with the HTTP listener bound to
+the loopback address. It prints ``zmq_url=…`` and ``web_url=…`` lines, like meshcat's server.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import sys
+
+from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+HOST = "127.0.0.1"
+
+
+class LocalBridge(ZMQWebSocketBridge):
+    """meshcat's ZeroMQ↔WebSocket bridge with its web server on :data:`HOST` only."""
+
+    def make_app(self):  # a tornado Application
+        """Build the Tornado app; its ``listen`` binds to :data:`HOST`."""
+        app = super().make_app()
+        listen = app.listen
+
+        def listen_local(port: int, **kwargs: object) -> object:
+            return listen(port, address=HOST, **kwargs)
+
+        app.listen = listen_local
+        return app
+
+
+def main() -> int:
+    """Run the server until interrupted."""
+    bridge = LocalBridge(host=HOST)
+    print(f"zmq_url={bridge.zmq_url}", flush=True)
+    print(f"web_url={bridge.web_url}", flush=True)
+    with contextlib.suppress(KeyboardInterrupt):
+        bridge.run()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
