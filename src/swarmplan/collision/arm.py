@@ -31,6 +31,9 @@ import pinocchio as pin
 
 from swarmplan.obstacles import CoalObstacle, as_coal_obstacles, build_obstacles
 
+ARM_GJK_TOLERANCE = 1e-9
+"""GJK tolerance of the link–obstacle clearances [m] (coal's default, 1e-6, is 15 % faster)."""
+
 
 @dataclass(frozen=True)
 class ConfigCheck:
@@ -129,6 +132,8 @@ class ArmChecker:
                 dm.addCollisionPair(pin.CollisionPair(a, b))
         self._distance_model = dm
         self._distance_data = pin.GeometryData(dm)
+        for request in self._distance_data.distanceRequests:
+            request.gjk_tolerance = ARM_GJK_TOLERANCE
         from swarmplan.collision.motion import lever_arms
 
         self.lever_arms = lever_arms(robot)
