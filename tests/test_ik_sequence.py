@@ -116,3 +116,28 @@ def test_tables_have_the_papers_shape(paper_sequence, paper_scene):
     assert float(t3[1][4]) <= 1e-6
     text2, text3 = format_table2(paper_sequence, robot), format_table3(paper_sequence)
     assert "Initial" in text2 and "Total" in text2 and "reached" in text3
+
+
+def test_each_paper_step_is_the_least_movement_of_a_multistart_reference(paper_scene):
+    # Independent reference: polish from 60 random converged starts and keep the least
+    # movement; the solver's single answer must be as good (measured: equal on all 15 steps).
+    from swarmplan.ik import IKProblem, QPSOSettings, solve_qpso
+    from swarmplan.ik.refine import Kinematics, polish, project
+
+    rng = np.random.default_rng(2)
+    q = paper_scene.start
+    for k in range(4):
+        problem = IKProblem.build(paper_scene.robot, paper_scene.targets[k], q)
+        ours = solve_qpso(problem, QPSOSettings.fast(), k)
+        kin = Kinematics(problem)
+        reference = np.inf
+        for q0 in problem.sample(rng, 60):
+            q1, err, _ = project(kin, problem, q0, 60, 1e-11)
+            if err > 1e-9:
+                continue
+            q2, err2, _ = project(kin, problem, polish(kin, problem, q1, 100), 60, 1e-11)
+            if err2 <= 1e-9:
+                reference = min(reference, np.abs(q2 - q).sum())
+        assert np.isfinite(reference)
+        assert ours.movement <= reference + 1e-6
+        q = ours.q

@@ -46,6 +46,7 @@ class RefineSettings:
         from_previous: Also project from the previous configuration and keep whichever of
             the two polished solutions moves less (a cheap guard for small swarms whose best
             has not yet settled in the least-movement basin).
+        polish_starts: Distinct converged swarm candidates polished (the least-moving one wins).
     """
 
     enabled: bool = True
@@ -56,6 +57,7 @@ class RefineSettings:
     polish_iterations: int = 100
     goal_factor: float = 1e-2
     from_previous: bool = True
+    polish_starts: int = 1
 
 
 @dataclass(frozen=True)
@@ -254,28 +256,35 @@ def refine(
     starts = list(np.atleast_2d(candidates)[: settings.max_starts])
     if not starts and settings.restarts <= 0:
         starts = [problem.previous]
+    from_swarm = len(starts)
+    wanted = max(int(settings.polish_starts), 1)
+    solutions: list[np.ndarray] = []
     best_q, best_err, total_steps, used = None, np.inf, 0, 0
     n_random = settings.restarts
-    while True:
+    tried_previous = False
+    while len(solutions) < wanted:
         if starts:
             q0 = starts.pop(0)
-        elif n_random > 0:
+        elif n_random > 0 and not solutions:
             n_random -= 1
             q0 = problem.sample(rng, 1)[0]
         else:
             break
         used += 1
+        tried_previous |= bool(np.array_equal(q0, problem.previous))
         q, err, steps = project(kin, problem, q0, settings.max_steps, goal)
         total_steps += steps
         if err < best_err:
             best_q, best_err = q, err
-        if err <= problem.tolerance:
-            break
-    reached = best_err <= problem.tolerance
-    if not reached:
+        if err <= problem.tolerance and not any(
+            np.max(np.abs(q - other)) < 1e-3 for other in solutions
+        ):
+            solutions.append(q)
+        if used >= from_swarm and solutions:
+            break  # random restarts only until the first success
+    if not solutions:
         return Refined(best_q, float(best_err), False, used, total_steps)
-    solutions = [best_q]
-    if settings.from_previous:
+    if settings.from_previous and not tried_previous:
         q, err, steps = project(kin, problem, problem.previous, settings.max_steps, goal)
         total_steps += steps
         used += 1
