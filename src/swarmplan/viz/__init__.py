@@ -14,6 +14,7 @@ The viewer never feeds back into solving; progress reaches it through callbacks 
 :func:`show_best_tour` and :func:`show_swarm_points`.
 """
 
+from swarmplan.viz import _meshcat  # noqa: F401  (first: quiet meshcat import)
 from swarmplan.viz.animation import AnimationSummary, animate, keyframe_indices
 from swarmplan.viz.colors import (
     APPROACH_RGB,

@@ -114,7 +114,14 @@ class Viewer:
         env["PYTHONPATH"] = os.pathsep.join(p for p in (package_root, env.get("PYTHONPATH")) if p)
         with os.fdopen(fd, "wb") as log:
             server = subprocess.Popen(
-                [sys.executable, "-u", "-m", "swarmplan.viz.server"],
+                [
+                    sys.executable,
+                    "-u",
+                    "-m",
+                    "swarmplan.viz.server",
+                    "--parent-pid",
+                    str(os.getpid()),
+                ],
                 stdin=subprocess.DEVNULL,
                 stdout=log,
                 stderr=subprocess.STDOUT,
