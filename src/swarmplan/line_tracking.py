@@ -97,7 +97,7 @@ class _Tracker:
         return urgency * self.max_joint_step * grad / norm
 
     def step(self, q: np.ndarray, p_ref: np.ndarray, q_ref: np.ndarray, iterations: int = 6):
-        """Move from q to reach p_ref; the first iteration also drifts towards q_ref (null space)."""
+        """Reach p_ref from q; the first iteration also drifts towards q_ref in the null space."""
         robot = self.robot
         for it in range(iterations):
             e = p_ref - robot.fk(q)
