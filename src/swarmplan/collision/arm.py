@@ -31,6 +31,10 @@ import pinocchio as pin
 
 from swarmplan.obstacles import CoalObstacle, as_coal_obstacles, build_obstacles
 
+PARALLEL_MIN_BATCH = 4096
+"""Smallest batch checked with several threads: below it, waking OpenMP threads costs more
+than it saves (measured: 2 threads on 100 configurations run ~10x slower than 1)."""
+
 ARM_GJK_TOLERANCE = 1e-9
 """GJK tolerance of the link–obstacle clearances [m] (coal's default, 1e-6, is 15 % faster)."""
 
@@ -77,7 +81,8 @@ class ArmChecker:
         robot: The robot (its collision model is copied).
         obstacles: Coal obstacles (:func:`~swarmplan.obstacles.build_obstacles`) or scene shapes.
         link_margin: Clearance every link keeps from obstacles [m].
-        n_threads: Threads for the batched check (default: the machine's CPU count).
+        n_threads: Threads for batches of at least :data:`PARALLEL_MIN_BATCH` configurations
+            (default: the machine's CPU count); smaller batches use one.
     """
 
     def __init__(
@@ -214,8 +219,9 @@ class ArmChecker:
         n = len(Q)
         if n == 0:
             return ConfigsCheck(np.zeros(0, bool), np.zeros(0))
+        threads = self.n_threads if n >= PARALLEL_MIN_BATCH else 1
         hit = pin.computeCollisionsInParallel(
-            self.n_threads, self._pool, np.asfortranarray(Q.T), False, False
+            threads, self._pool, np.asfortranarray(Q.T), False, False
         )
         clear = ~np.asarray(hit, dtype=bool).reshape(n)
         if not distances:
