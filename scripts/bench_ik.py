@@ -2,7 +2,8 @@
 
 Targets are FK of random configurations inside the limits (so every target is reachable); each
 is solved from a different random configuration. Reports the success rate (error ≤ 1e-6 mm),
-median and 95th-percentile time, and each time as a ratio to DLS measured in the same run.
+median CPU and wall time per target (and the wall 95th percentile), each median as a ratio to
+DLS measured in the same run, and the median movement.
 
     .venv/bin/python scripts/bench_ik.py              # quick: 100 targets per robot
     .venv/bin/python scripts/bench_ik.py --n 1000     # the acceptance run
@@ -64,30 +65,40 @@ def main() -> None:
         # warm-up (imports, caches)
         for solve in solvers.values():
             solve(problems[0], 0)
-        stats = {}
-        for label, solve in solvers.items():
-            times, ok, movement, before = [], 0, [], []
-            for k, problem in enumerate(problems):
-                t0 = time.perf_counter()
+        # Solvers take turns on each target, so a load change on the machine hits all alike;
+        # times are process CPU time (robust to other processes) and wall time.
+        records = {label: ([], [], 0, [], []) for label in solvers}
+        for k, problem in enumerate(problems):
+            for label, solve in solvers.items():
+                cpu, wall, ok, movement, before = records[label]
+                c0, t0 = time.process_time(), time.perf_counter()
                 r = solve(problem, args.seed + k)
-                times.append(time.perf_counter() - t0)
+                wall.append(time.perf_counter() - t0)
+                cpu.append(time.process_time() - c0)
                 assert robot.within_limits(r.q)
-                ok += r.reached and r.error <= TOL_M
+                ok += bool(r.reached and r.error <= TOL_M)
                 movement.append(r.movement_deg)
                 before.append(r.error_before_refinement)
-            stats[label] = (np.array(times), ok, np.array(movement), np.array(before))
-        dls_median = np.median(stats["dls (pinocchio)"][0])
+                records[label] = (cpu, wall, ok, movement, before)
+        stats = {
+            label: (np.array(cpu), np.array(wall), ok, np.array(mv), np.array(bf))
+            for label, (cpu, wall, ok, mv, bf) in records.items()
+        }
+        dls_cpu = np.median(stats["dls (pinocchio)"][0])
+        dls_wall = np.median(stats["dls (pinocchio)"][1])
         print(f"\n{name} (nq={robot.nq}), {args.n} random reachable targets, tol 1e-6 mm")
         print(
-            f"{'solver':22s} {'success':>9s} {'median ms':>10s} {'p95 ms':>8s} "
-            f"{'x DLS':>7s} {'median Σ|Δθ| deg':>17s} {'median err before':>18s}"
+            f"{'solver':20s} {'success':>8s} {'cpu ms':>7s} {'x DLS':>6s} {'wall ms':>8s} "
+            f"{'x DLS':>6s} {'p95 wall':>8s} {'Σ|Δθ| deg':>10s} {'err before':>13s}"
         )
-        for label, (times, ok, movement, before) in stats.items():
+        for label, (cpu, wall, ok, movement, before) in stats.items():
             print(
-                f"{label:22s} {100 * ok / args.n:8.1f}% {1e3 * np.median(times):10.2f} "
-                f"{1e3 * np.percentile(times, 95):8.2f} {np.median(times) / dls_median:7.2f} "
-                f"{np.median(movement):17.1f} {1e3 * np.median(before):15.3g} mm"
+                f"{label:20s} {100 * ok / args.n:7.1f}% {1e3 * np.median(cpu):7.2f} "
+                f"{np.median(cpu) / dls_cpu:6.2f} {1e3 * np.median(wall):8.2f} "
+                f"{np.median(wall) / dls_wall:6.2f} {1e3 * np.percentile(wall, 95):8.2f} "
+                f"{np.median(movement):10.1f} {1e3 * np.median(before):10.3g} mm"
             )
+        print("(medians; Σ|Δθ| = movement from the start configuration; err before = swarm only)")
 
 
 if __name__ == "__main__":

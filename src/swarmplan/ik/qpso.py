@@ -7,6 +7,9 @@ Per iteration, for every particle m and joint j (independent uniform ``φ, u, k`
                                                                   is a typo, see NOTES.md)
     X      = p ± α · |mbest − X| · ln(1/u),   + if k ≥ 0.5 else −   (Eq. 19–20)
 
+(``u`` and ``k`` come from one uniform draw ``w``: ``k ≥ 0.5 ⇔ 2w − 1 ≥ 0`` and
+``u = 1 − |2w − 1|``, which is uniform and independent of the sign.)
+
 Decisions, all switchable in :class:`QPSOSettings`:
 
 * Particles are joint vectors kept inside the limits by *reflection* at the violated limit
@@ -29,6 +32,8 @@ import numpy as np
 from swarmplan.ik.problem import IKProblem
 from swarmplan.ik.refine import RefineSettings, refine
 from swarmplan.ik.result import IKResult
+
+_BELOW_ONE = 1.0 - 2.0**-53  # keeps u = 1 − |2w − 1| > 0 when w = 0
 
 
 @dataclass(frozen=True)
@@ -173,12 +178,14 @@ def solve_qpso(
             alpha = settings.alpha
         else:
             alpha = settings.alpha + (settings.alpha_end - settings.alpha) * it / (total - 1)
-        phi = rng.random((n, nq))
-        p = phi * pbest + (1.0 - phi) * gbest
+        phi, w = rng.random((2, n, nq))
+        p = pbest + (1.0 - phi) * (gbest - pbest)  # φ·pbest + (1 − φ)·gbest
         mbest = pbest.mean(axis=0)
-        u = 1.0 - rng.random((n, nq))  # (0, 1]: ln(1/u) finite
-        sign = np.where(rng.random((n, nq)) >= 0.5, 1.0, -1.0)
-        X = p + sign * alpha * np.abs(mbest - X) * np.log(1.0 / u)
+        # One uniform w gives both the sign (k ≥ 0.5 of Eq. 19–20) and an independent
+        # u = 1 − |2w − 1| uniform in (0, 1], so ln(1/u) = −ln u stays finite.
+        v = 2.0 * w - 1.0
+        step = alpha * np.abs(mbest - X) * -np.log1p(-np.minimum(np.abs(v), _BELOW_ONE))
+        X = p + np.copysign(step, v)
         X = problem.keep_inside(X, settings.bounds)
         cost, _ = problem.evaluate(X)
         evaluations += n
