@@ -48,7 +48,7 @@ class ConfigCheck:
         min_distance: Smallest signed distance between a link and an obstacle [m]
             (``inf`` without obstacles; negative: penetration).
         link: The link (frame) of the closest link–obstacle pair, or of the first colliding
-            pair when not clear.
+            pair when not clear (empty without obstacles and collisions).
         obstacle: The obstacle of that pair; for a self-collision, the other link.
         self_collision: Whether the reported pair is two links of the arm.
     """
@@ -221,7 +221,7 @@ class ArmChecker:
             return ConfigsCheck(np.zeros(0, bool), np.zeros(0))
         threads = self.n_threads if n >= PARALLEL_MIN_BATCH else 1
         hit = pin.computeCollisionsInParallel(
-            threads, self._pool, np.asfortranarray(Q.T), False, False
+            threads, self._pool, np.asfortranarray(Q.T), True, False
         )
         clear = ~np.asarray(hit, dtype=bool).reshape(n)
         if not distances:

@@ -89,8 +89,8 @@ def segment_distances(
 def segment_clear(
     p: np.ndarray,
     q: np.ndarray,
-    margin: float = 0.0,
-    obstacles: Sequence[CoalObstacle] | Sequence = (),
+    margin: float,
+    obstacles: Sequence[CoalObstacle] | Sequence,
 ) -> SegmentCheck:
     """Whether the straight segment p→q stays more than ``margin`` away from every obstacle.
 
