@@ -193,3 +193,29 @@ def test_target_reachable_only_outside_the_limits_is_unreachable(table1_robot):
     r = solve_qpso(problem, replace(QPSOSettings.fast()).with_refine(restarts=5), 0)
     assert not r.reached and r.error > 0.01
     assert 0.0 <= r.q[0] <= np.deg2rad(10.0)
+
+
+def test_clearance_callable_steers_the_solution(paper_scene):
+    # Analytic "clearance": joint 4's angle [rad] must stay ≥ 0.3. The free least-movement
+    # solution for target 1 has θ4 = 0, so the clearance must change the answer.
+    def clearance(Q):
+        return np.atleast_2d(Q)[:, 3].copy()
+
+    free = IKProblem.build(paper_scene.robot, paper_scene.targets[0], paper_scene.start)
+    guarded = IKProblem.build(
+        paper_scene.robot,
+        paper_scene.targets[0],
+        paper_scene.start,
+        clearance=clearance,
+        clearance_margin=0.3,
+    )
+    r_free = solve_qpso(free, QPSOSettings.fast(), 0)
+    assert abs(r_free.q[3]) < 1e-6
+    moves = []
+    for seed in range(3):
+        r = solve_qpso(guarded, QPSOSettings.fast(), seed)
+        assert r.reached and r.error <= TOL
+        assert r.q[3] >= 0.3 - 1e-8
+        moves.append(r.movement)
+    assert min(moves) >= r_free.movement
+    assert max(moves) - min(moves) < 1e-6  # the same constrained optimum from every seed

@@ -31,6 +31,10 @@ import pinocchio as pin
 from swarmplan.ik.problem import IKProblem
 
 
+CLEARANCE_SLACK = 1e-8
+"""Clearance shortfall [m] still counted as clear (SLSQP meets inequalities to ~1e-10)."""
+
+
 @dataclass(frozen=True)
 class RefineSettings:
     """Settings of the local refinement.
@@ -230,7 +234,8 @@ def _movement_cost(problem: IKProblem, q: np.ndarray) -> float:
 def _clear_enough(problem: IKProblem, q: np.ndarray) -> bool:
     if problem.clearance is None:
         return True
-    return float(np.asarray(problem.clearance(q[None]))[0]) >= problem.clearance_margin
+    clearance = float(np.asarray(problem.clearance(q[None]))[0])
+    return clearance >= problem.clearance_margin - CLEARANCE_SLACK
 
 
 def refine(
