@@ -30,7 +30,6 @@ import pinocchio as pin
 
 from swarmplan.ik.problem import IKProblem
 
-
 CLEARANCE_SLACK = 1e-8
 """Clearance shortfall [m] still counted as clear (SLSQP meets inequalities to ~1e-10)."""
 
