@@ -27,13 +27,20 @@ def _line(a_deg: np.ndarray, b_deg: np.ndarray, steps: int = STEPS) -> np.ndarra
     return np.linspace(a_deg, b_deg, steps)
 
 
-def fixture_plan(scene_file: str, colliding: tuple[int, ...] = (2,)) -> dict:
-    """A plan.json dict: start → 0 → 1 → 2, Table 2 configurations, linear joint waypoints.
+def fixture_plan(
+    scene_file: str,
+    colliding: tuple[int, ...] = (2,),
+    order: tuple[int, ...] = FIXTURE_ORDER,
+    closed: bool = False,
+) -> dict:
+    """A plan.json dict: start → targets in ``order``, Table 2 configurations, linear waypoints.
 
-    Motion ``k`` is marked not clear when ``k`` is in ``colliding``.
+    Motion ``k`` is marked not clear when ``k`` is in ``colliding``. A closed plan adds the
+    motion back to the first target.
     """
-    configs = [TABLE2_INITIAL_DEG] + [TABLE2_DEG[i] for i in FIXTURE_ORDER]
-    sources: list[int | str] = ["start", *FIXTURE_ORDER[:-1]]
+    visits = [*order, order[0]] if closed else list(order)
+    configs = [TABLE2_INITIAL_DEG] + [TABLE2_DEG[i] for i in visits]
+    sources: list[int | str] = ["start", *visits[:-1]]
     motions = [
         {
             "from": source,
@@ -42,7 +49,7 @@ def fixture_plan(scene_file: str, colliding: tuple[int, ...] = (2,)) -> dict:
             "clear": k not in colliding,
             "min_clearance": 0.004 if k not in colliding else -0.001,
         }
-        for k, (source, target) in enumerate(zip(sources, FIXTURE_ORDER, strict=True))
+        for k, (source, target) in enumerate(zip(sources, visits, strict=True))
     ]
     return {
         "scene": "paper",
@@ -50,7 +57,7 @@ def fixture_plan(scene_file: str, colliding: tuple[int, ...] = (2,)) -> dict:
         "unit": "mm",
         "robot": {"joints": [f"joint{i}" for i in range(1, 6)], "ee_frame": "tool"},
         "start_deg": TABLE2_INITIAL_DEG.tolist(),
-        "tour": {"order": list(FIXTURE_ORDER), "length": 1.0, "closed": False},
+        "tour": {"order": list(order), "length": 1.0, "closed": closed},
         "targets": [],
         "motions": motions,
         "total_movement_deg": 0.0,
@@ -59,12 +66,17 @@ def fixture_plan(scene_file: str, colliding: tuple[int, ...] = (2,)) -> dict:
     }
 
 
-def write_fixture_plan(folder: Path, relative: bool = True, **changes: object) -> Path:
-    """Write the fixture plan as ``folder/plan.json`` (scene path relative to it by default)."""
+def write_fixture_plan(
+    folder: Path, relative: bool = True, plan_options: dict | None = None, **changes: object
+) -> Path:
+    """Write the fixture plan as ``folder/plan.json`` (scene path relative to it by default).
+
+    ``plan_options`` go to :func:`fixture_plan`; ``changes`` replace top-level keys.
+    """
     folder.mkdir(parents=True, exist_ok=True)
     scene = PAPER_SCENE.resolve()
     scene_file = os.path.relpath(scene, folder.resolve()) if relative else str(scene)
-    plan = fixture_plan(scene_file)
+    plan = fixture_plan(scene_file, **(plan_options or {}))
     plan.update(changes)
     path = folder / "plan.json"
     path.write_text(json.dumps(plan), encoding="utf-8")
@@ -84,6 +96,18 @@ def test_fixture_plan_reads_back_in_radians(tmp_path):
     assert [m.target for m in replay.motions] == [0, 1, 2]
     assert [m.clear for m in replay.motions] == [True, True, False]
     np.testing.assert_allclose(replay.motions[1].waypoints[-1], np.deg2rad(TABLE2_DEG[1]))
+
+
+def test_closed_fixture_returns_to_the_first_target(tmp_path):
+    from swarmplan.viz import load_plan_replay
+
+    options = {"order": tuple(range(15)), "closed": True, "colliding": ()}
+    replay = load_plan_replay(write_fixture_plan(tmp_path, plan_options=options))
+    assert replay.closed and len(replay.motions) == 16
+    assert (replay.motions[-1].source, replay.motions[-1].target) == (14, 0)
+    waypoints, ends = replay.waypoints()
+    np.testing.assert_allclose(waypoints[-1], np.deg2rad(TABLE2_DEG[0]), atol=1e-12)
+    assert len(ends) == 16
 
 
 def test_absolute_scene_path_works(tmp_path):

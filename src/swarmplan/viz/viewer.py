@@ -19,9 +19,11 @@ import contextlib
 import io
 import os
 import re
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -183,10 +185,20 @@ class Viewer:
         return self.vis.static_html()
 
     def wait_for_interrupt(self, poll_s: float = 0.5) -> None:
-        """Block until Ctrl+C or until the server process this viewer started ends."""
-        with contextlib.suppress(KeyboardInterrupt):
-            while self.server is None or self.server.poll() is None:
-                time.sleep(poll_s)
+        """Block until Ctrl+C, SIGTERM, or the end of the server process this viewer started."""
+
+        def interrupt(signum: int, frame: object) -> None:
+            raise KeyboardInterrupt
+
+        in_main = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGTERM, interrupt) if in_main else None
+        try:
+            with contextlib.suppress(KeyboardInterrupt):
+                while self.server is None or self.server.poll() is None:
+                    time.sleep(poll_s)
+        finally:
+            if in_main:
+                signal.signal(signal.SIGTERM, previous)
 
     # -- shutdown ---------------------------------------------------------------------------
     @staticmethod
