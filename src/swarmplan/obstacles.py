@@ -110,7 +110,7 @@ def _winding_number(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
     return out
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class CoalObstacle:
     """One obstacle as a coal collision geometry at its world pose.
 
@@ -209,7 +209,7 @@ def as_coal_obstacles(obstacles) -> tuple[CoalObstacle, ...]:
     return build_obstacles(items)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ObstacleVisual:
     """What a viewer needs to draw an obstacle exactly where the checkers see it.
 
