@@ -7,13 +7,15 @@ time, screenshots the page and counts pixels of the robot's orange and the obsta
 blue-grey by hue and chroma (lighting changes brightness, not hue). WebGL runs on SwiftShader.
 
 Needs ``/usr/bin/chromium`` and the ``playwright`` package (``scripts/install_browser.sh``);
-without them the tests are skipped with a reason saying so. Screenshots go to
-``out/browser/`` (their paths are printed).
+without them the tests are skipped with a reason saying so (``SWARMPLAN_REQUIRE_BROWSER=1``
+turns the skip into a failure; ``SWARMPLAN_CHROMIUM`` names another Chromium binary).
+Screenshots go to ``out/browser/`` (their paths are printed).
 """
 
 from __future__ import annotations
 
 import colorsys
+import os
 import selectors
 import subprocess
 import sys
@@ -33,7 +35,8 @@ pytestmark = pytest.mark.browser
 
 ROOT = Path(__file__).resolve().parents[1]
 SHOTS = ROOT / "out" / "browser"
-CHROMIUM = "/usr/bin/chromium"
+CHROMIUM = os.environ.get("SWARMPLAN_CHROMIUM", "/usr/bin/chromium")
+REQUIRE = os.environ.get("SWARMPLAN_REQUIRE_BROWSER") == "1"  # fail instead of skipping
 CHROMIUM_ARGS = [
     "--headless",
     "--no-sandbox",
@@ -105,17 +108,22 @@ def test_colour_counter_on_synthetic_pixels():
 
 
 # -- the browser ------------------------------------------------------------------------------
+def _not_run(reason: str) -> None:
+    message = f"BROWSER TEST NOT RUN: {reason} (run scripts/install_browser.sh)"
+    if REQUIRE:
+        pytest.fail(message + "; SWARMPLAN_REQUIRE_BROWSER=1 forbids skipping")
+    print(f"\n*** {message} ***", file=sys.stderr)
+    pytest.skip(message)
+
+
 @pytest.fixture(scope="module")
 def browser():
     if not Path(CHROMIUM).exists():
-        pytest.skip(f"BROWSER TEST NOT RUN: {CHROMIUM} is missing (run scripts/install_browser.sh)")
+        _not_run(f"{CHROMIUM} is missing")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
-        pytest.skip(
-            "BROWSER TEST NOT RUN: the playwright package is missing "
-            "(run scripts/install_browser.sh)"
-        )
+        _not_run("the playwright package is missing")
     with sync_playwright() as playwright:
         chromium = playwright.chromium.launch(
             executable_path=CHROMIUM, args=CHROMIUM_ARGS, headless=True, timeout=WAIT_MS

@@ -343,6 +343,32 @@ def test_live_points_replace_each_other(viewer):
     assert position["itemSize"] == 3 and len(position["array"].data) == 7 * 3 * 4
 
 
+def test_live_progress_is_throttled_and_flushed(viewer, paper_scene):
+    from swarmplan.viz import LiveProgress
+
+    now = [0.0]
+    live = LiveProgress(viewer, paper_scene, min_interval_s=0.1, clock=lambda: now[0])
+    rng = np.random.default_rng(5)
+    last_q = None
+    for step in range(50):  # 50 reports 10 ms apart: 0.5 s → 5 sends of each kind
+        now[0] = 0.01 * step
+        live.tour(rng.permutation(15))
+        last_q = rng.uniform(-1, 1, size=(20, paper_scene.robot.nq))
+        live.swarm_configurations(last_q)
+    assert live.sent == {"tour": 5, "swarm": 5}
+    live.flush()
+    assert live.sent == {"tour": 6, "swarm": 6}
+    objects = by_path(decode_commands(viewer.static_html()), "set_object")
+    cloud = objects["/meshcat/swarmplan/live/swarm"]["object"]["geometries"][0]
+    sent = np.frombuffer(cloud["data"]["attributes"]["position"]["array"].data, dtype=np.float32)
+    expected = paper_scene.robot.fk_batch(last_q)  # the flushed, latest swarm
+    np.testing.assert_allclose(sent.reshape(-1, 3), expected, atol=1e-6)  # x, y, z interleaved
+    assert "/meshcat/swarmplan/live/tour/line" in objects
+    live.clear()
+    objects = by_path(decode_commands(viewer.static_html()), "set_object")
+    assert not any(p.startswith("/meshcat/swarmplan/live") for p in objects)
+
+
 def test_plan_replay_marks_colliding_motions(viewer, tmp_path):
     replay = load_plan_replay(write_fixture_plan(tmp_path))
     summary = show_plan(viewer, replay, fps=20.0)

@@ -10,8 +10,8 @@ Typical use::
         viz.animate(viewer, scene.robot, waypoints_rad, fps=30)
         viz.write_html(viewer, "out/plan.html")  # self-contained page, animation included
 
-The viewer never feeds back into solving; progress reaches it through callbacks that call
-:func:`show_best_tour` and :func:`show_swarm_points`.
+The viewer never feeds back into solving; progress reaches it through callbacks, e.g. a
+:class:`LiveProgress` (throttled :func:`show_best_tour` and :func:`show_swarm_points`).
 """
 
 from swarmplan.viz import _meshcat  # noqa: F401  (first: quiet meshcat import)
@@ -37,6 +37,7 @@ from swarmplan.viz.draw import (
     show_tour,
     write_html,
 )
+from swarmplan.viz.live import LiveProgress
 from swarmplan.viz.replay import COLLIDING_RGB, PlanReplay, load_plan_replay, show_plan
 from swarmplan.viz.viewer import Viewer, ViewerError
 
@@ -50,6 +51,7 @@ __all__ = [
     "TARGET_RGB",
     "TOUR_RGB",
     "AnimationSummary",
+    "LiveProgress",
     "PlanReplay",
     "Viewer",
     "ViewerError",
