@@ -48,7 +48,8 @@ def test_paper_scene_in_file_order_beats_the_paper(paper_sequence):
     assert seq.all_reached and seq.order == tuple(range(15))
     errors_mm = np.array([s.result.error for s in seq.steps]) * 1e3
     assert np.all(errors_mm <= 1e-6)
-    # Measured 1134.3° (seed 0); the paper moves 2100.8°. Clearly below: at most 60 %.
+    # Measured 1121.7° (seed 0; 1121.7–1134.3° over seeds); the paper moves 2100.8°. Clearly
+    # below: at most 60 %.
     assert seq.total_movement_deg < 0.6 * PAPER_TOTAL_DEG
     for step in seq.steps:
         assert step.movement_deg == pytest.approx(
