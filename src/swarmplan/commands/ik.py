@@ -107,6 +107,8 @@ def _settings(scene: Scene, args: argparse.Namespace) -> IKSettings:
     if args.preset:
         changes["preset"] = args.preset
     if args.seed is not None:
+        if args.seed < 0:
+            raise InputError(f"expected a seed >= 0, got {args.seed}", field="--seed")
         changes["seed"] = args.seed
     return replace(settings, **changes)
 
