@@ -43,90 +43,136 @@ def two_opt(
     order: np.ndarray,
     *,
     or_opt: bool = True,
-    max_moves: int = 100_000,
+    max_rounds: int = 100_000,
     matrix: tuple[np.ndarray, int] | None = None,
 ) -> tuple[np.ndarray, int]:
-    """Improve a tour with 2-opt (and Or-opt) moves until no move helps.
+    """Improve one tour with 2-opt (and Or-opt) moves until no move helps.
 
     Args:
         problem: The tour problem.
         order: A tour starting at ``problem.first``.
         or_opt: Also move segments of 1–3 targets elsewhere (optionally reversed).
-        max_moves: Safety cap on the number of applied moves.
+        max_rounds: Safety cap on the number of applied moves.
         matrix: A cached :func:`search_matrix` result.
 
     Returns:
         ``(order, moves)``: the improved tour and how many moves were applied.
     """
+    orders, moves = two_opt_batch(
+        problem, np.asarray(order)[None, :], or_opt=or_opt, max_rounds=max_rounds, matrix=matrix
+    )
+    return orders[0], int(moves[0])
+
+
+def two_opt_batch(
+    problem: TourProblem,
+    orders: np.ndarray,
+    *,
+    or_opt: bool = True,
+    max_rounds: int = 100_000,
+    matrix: tuple[np.ndarray, int] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Improve many tours at once: each round applies every tour's best improving move.
+
+    Args:
+        problem: The tour problem.
+        orders: Tours, shape (m, n), each starting at ``problem.first``.
+        or_opt: Also try Or-opt moves (segments of 1–3 targets, optionally reversed).
+        max_rounds: Safety cap on the number of rounds.
+        matrix: A cached :func:`search_matrix` result.
+
+    Returns:
+        ``(orders, moves)``: the improved tours (m, n) and the moves applied to each (m,).
+    """
     d, end = matrix if matrix is not None else search_matrix(problem)
-    seq = np.concatenate([np.asarray(order, dtype=int), [end]])
-    n_edges = len(seq) - 1
-    if n_edges < 3:
-        return seq[:-1].copy(), 0
+    orders = np.asarray(orders, dtype=int)
+    m, n = orders.shape
+    moves = np.zeros(m, dtype=int)
+    if n < 4 if problem.closed else n < 3:
+        return orders.copy(), moves
+    seqs = np.concatenate([orders, np.full((m, 1), end)], axis=1)
+    n_edges = n
+    positions = np.arange(n + 1)
+    scale = d[seqs[:, :-1], seqs[:, 1:]].sum(axis=1)
+    active = np.arange(m)
     tri = np.triu(np.ones((n_edges, n_edges), dtype=bool), 1)
-    scale = float(d[seq[:-1], seq[1:]].sum())
-    moves = 0
-    while moves < max_moves:
-        a_nodes, b_nodes = seq[:-1], seq[1:]
-        cost = d[a_nodes, b_nodes]
-        delta = (
-            d[a_nodes[:, None], a_nodes[None, :]]
-            + d[b_nodes[:, None], b_nodes[None, :]]
-            - cost[:, None]
-            - cost[None, :]
-        )
-        delta = np.where(tri, delta, np.inf)
-        flat = int(delta.argmin())
-        best = float(delta.flat[flat])
-        best_move: tuple = ("2opt", *divmod(flat, n_edges))
+    for _ in range(max_rounds):
+        seq = seqs[active]
+        pm = d[seq[:, :, None], seq[:, None, :]]  # lengths between tour positions, (m, n+1, n+1)
+        cost = np.diagonal(pm, offset=1, axis1=1, axis2=2)  # edge e joins positions e, e+1
+        delta = pm[:, :-1, :-1] + pm[:, 1:, 1:] - cost[:, :, None] - cost[:, None, :]
+        delta = np.where(tri, delta, np.inf).reshape(len(active), -1)
+        flat = delta.argmin(axis=1)
+        best = delta[np.arange(len(active)), flat]
+        a, b = np.divmod(flat, n_edges)
+        # 2-opt: reverse positions a+1 .. b
+        p = positions[None, :]
+        inside = (p > a[:, None]) & (p <= b[:, None])
+        index = np.where(inside, a[:, None] + b[:, None] + 1 - p, p)
         if or_opt:
-            candidate = _best_or_move(d, seq)
-            if candidate is not None and candidate[0] < best:
-                best, best_move = candidate[0], ("or", *candidate[1:])
-        if not best < -1e-12 * max(scale, 1e-300):
+            or_best, or_index = _best_or_moves(pm, cost, positions)
+            use_or = or_best < best
+            best = np.where(use_or, or_best, best)
+            index = np.where(use_or[:, None], or_index, index)
+        improving = best < -1e-12 * np.maximum(scale[active], 1e-300)
+        if not improving.any():
             break
-        if best_move[0] == "2opt":
-            _, a, b = best_move
-            seq[a + 1 : b + 1] = seq[a + 1 : b + 1][::-1].copy()
-        else:
-            _, i, length, k, reverse = best_move
-            segment = seq[i : i + length].copy()
-            if reverse:
-                segment = segment[::-1]
-            rest = np.concatenate([seq[:i], seq[i + length :]])
-            insert_at = k + 1 if k < i else k + 1 - length
-            seq = np.concatenate([rest[:insert_at], segment, rest[insert_at:]])
-        moves += 1
-    return seq[:-1].copy(), moves
+        rows = active[improving]
+        seqs[rows] = np.take_along_axis(seq[improving], index[improving], axis=1)
+        moves[rows] += 1
+        active = rows
+    return seqs[:, :-1].copy(), moves
 
 
-def _best_or_move(d: np.ndarray, seq: np.ndarray) -> tuple | None:
-    """Best Or-opt move: (delta, start, length, edge, reversed) or None."""
-    n_edges = len(seq) - 1
-    x, y = seq[:-1], seq[1:]
-    edge_cost = d[x, y]
-    best = None
+def _best_or_moves(
+    pm: np.ndarray, edge_cost: np.ndarray, positions: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each tour's best Or-opt move: its delta (m,) and the index map (m, n+1) applying it.
+
+    ``pm[t, i, j]`` is the length between positions i and j of tour t, ``edge_cost[t, e]`` the
+    length of its edge e (positions e, e+1).
+    """
+    m, n_edges = edge_cost.shape
+    best = np.full(m, np.inf)
+    best_i = np.zeros(m, dtype=int)
+    best_len = np.ones(m, dtype=int)
+    best_k = np.zeros(m, dtype=int)
+    best_rev = np.zeros(m, dtype=bool)
+    rows = np.arange(m)
+    edges = np.arange(n_edges)
     for length in (1, 2, 3):
-        starts = np.arange(1, n_edges - length + 1)  # segment seq[i : i+length] is interior
+        starts = np.arange(1, n_edges - length + 1)  # the segment at positions i .. i+length-1
         if len(starts) == 0 or n_edges - length < 2:
             break
-        p, q = seq[starts - 1], seq[starts + length]
-        s0, s1 = seq[starts], seq[starts + length - 1]
-        gain = d[p, s0] + d[s1, q] - d[p, q]
-        forward = d[x[None, :], s0[:, None]] + d[s1[:, None], y[None, :]] - edge_cost[None, :]
-        backward = d[x[None, :], s1[:, None]] + d[s0[:, None], y[None, :]] - edge_cost[None, :]
-        edges = np.arange(n_edges)[None, :]
-        touching = (edges >= starts[:, None] - 1) & (edges <= starts[:, None] + length - 1)
-        for reverse, added in ((False, forward), (True, backward)):
-            if reverse and length == 1:
-                continue
-            delta = np.where(touching, np.inf, added - gain[:, None])
-            flat = int(delta.argmin())
-            value = float(delta.flat[flat])
-            if best is None or value < best[0]:
-                row, k = divmod(flat, n_edges)
-                best = (value, int(starts[row]), length, int(k), reverse)
-    return best
+        last = starts + length - 1
+        gain = pm[:, starts - 1, starts] + pm[:, last, last + 1] - pm[:, starts - 1, last + 1]
+        touching = (edges[None, :] >= starts[:, None] - 1) & (edges[None, :] <= last[:, None])
+        for reverse in (False, True) if length > 1 else (False,):
+            first_rows = slice(1, n_edges - length + 1)  # positions `starts`
+            last_rows = slice(length, n_edges)  # positions `last`
+            head, tail = (last_rows, first_rows) if reverse else (first_rows, last_rows)
+            # insert between positions e and e+1: + d(e, head) + d(tail, e+1) - d(e, e+1)
+            added = pm[:, head, :-1] + pm[:, tail, 1:] - edge_cost[:, None, :]
+            delta = np.where(touching[None], np.inf, added - gain[:, :, None]).reshape(m, -1)
+            flat = delta.argmin(axis=1)
+            value = delta[rows, flat]
+            better = value < best
+            row, k = np.divmod(flat, n_edges)
+            best = np.where(better, value, best)
+            best_i = np.where(better, starts[row], best_i)
+            best_len = np.where(better, length, best_len)
+            best_k = np.where(better, k, best_k)
+            best_rev = np.where(better, reverse, best_rev)
+    i, ln, k = best_i[:, None], best_len[:, None], best_k[:, None]
+    pos = positions[None, :]
+    offset_before = pos - k - 1  # insertion before the segment (k < i - 1)
+    seg_before = np.where(best_rev[:, None], i + ln - 1 - offset_before, i + offset_before)
+    before = np.select([pos <= k, pos < k + 1 + ln, pos < i + ln], [pos, seg_before, pos - ln], pos)
+    offset_after = pos - (k - ln + 1)  # insertion after the segment (k >= i + length)
+    seg_after = np.where(best_rev[:, None], i + ln - 1 - offset_after, i + offset_after)
+    after = np.select([pos < i, pos <= k - ln, pos <= k], [pos, pos + ln, seg_after], pos)
+    index = np.where(k < i, before, after)
+    return best, index
 
 
 def nearest_neighbour(problem: TourProblem) -> np.ndarray:

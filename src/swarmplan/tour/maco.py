@@ -52,7 +52,7 @@ from typing import Literal
 import numpy as np
 
 from swarmplan.errors import InfeasibleError, InputError
-from swarmplan.tour.local_search import nearest_neighbour, search_matrix, two_opt
+from swarmplan.tour.local_search import nearest_neighbour, search_matrix, two_opt_batch
 from swarmplan.tour.problem import TourProblem
 from swarmplan.tour.result import TourResult
 
@@ -88,13 +88,17 @@ class MacoSettings:
         beta: Heuristic exponent β; ``None`` uses β = 1 − ζ.
         q0: Probability of the greedy arg-max move (ACS pseudo-random proportional rule).
         xi: ACS local-update rate ξ (0 = no local update).
-        local_search: Improve each group's iteration-best tour with 2-opt + Or-opt.
+        local_search: Improve each group's best ``local_search_ants`` tours of the iteration
+            with 2-opt + Or-opt.
+        local_search_ants: How many of each group's best tours the local search improves.
         pheromone: Per-group pheromone model (module docstring).
         merge: How Eq. 13 merges the groups' increments.
         deposit: Eq. 14's increment rule.
         elite: Which tour deposits pheromone.
         exchange: The "random exchange" between groups' best tours.
         evaporate: Which edges evaporate in the global update.
+        patience: Stop once the best tour has not improved for this many iterations
+            (``None``: always run every iteration); the history is then shorter.
     """
 
     ants: int = 120
@@ -106,12 +110,14 @@ class MacoSettings:
     q0: float = 0.0
     xi: float = 0.0
     local_search: bool = False
+    local_search_ants: int = 1
     pheromone: PheromoneModel = "shared"
     merge: Merge = "geometric"
     deposit: Deposit = "best"
     elite: Elite = "iteration"
     exchange: Exchange = "swap"
     evaporate: Evaporate = "all"
+    patience: int | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.groups, int) and self.groups >= 1):
@@ -130,6 +136,10 @@ class MacoSettings:
             value = getattr(self, name)
             if value is not None and not 0.0 <= value <= 20.0:
                 raise InputError(f"{name} must be in [0, 20], got {value}")
+        if self.patience is not None and not (
+            isinstance(self.patience, int) and self.patience >= 1
+        ):
+            raise InputError(f"patience must be an integer >= 1, got {self.patience!r}")
         if not 0.0 <= self.q0 <= 1.0 or not 0.0 <= self.xi <= 1.0:
             raise InputError(f"q0 and xi must be in [0, 1], got {self.q0}, {self.xi}")
         for name, choices in _CHOICES.items():
@@ -144,26 +154,30 @@ class MacoSettings:
 
         ``paper``: the paper's Section 7.1 (120 ants, 1000 iterations, ρ = 0.4, ζ ~ U[0, 1] per
         iteration, β = 1 − ζ, pure roulette, Eq. 13 merge). ``tuned``: ACS with q0 = 0.9,
-        ζ = 1, β = 3, ρ = 0.1 on the best-so-far tour, local update ξ = 0.1, 2-opt + Or-opt on
-        every iteration's best, 16 ants, 200 iterations, one group — it reaches the optimum of
-        the paper scene in a few iterations.
+        ζ = 1, β = 5, q0 = 0.5, ρ = 0.1 on the best-so-far tour,
+        local update ξ = 0.1, 2-opt + Or-opt on every ant's tour, 8 ants, at most 200
+        iterations, stopping after 100 without improvement, one group. Measured on the paper
+        scene and two harder ones (docs/ordering.md): every run of 100 reached the best known
+        tour, within 50 iterations.
         """
         if name == "paper":
             base = cls()
         elif name == "tuned":
             base = cls(
-                ants=16,
+                ants=8,
                 iterations=200,
                 groups=1,
                 rho=0.1,
                 zeta=1.0,
-                beta=3.0,
-                q0=0.9,
+                beta=5.0,
+                q0=0.5,
                 xi=0.1,
                 local_search=True,
+                local_search_ants=8,
                 elite="best_so_far",
                 exchange="adopt",
                 evaporate="deposited",
+                patience=100,
             )
         else:
             raise InputError(f"unknown preset {name!r}", field="preset", choices=PRESETS)
@@ -246,6 +260,7 @@ def solve_maco(
     best_length = np.inf
     best_iteration = 0
     history = np.empty(s.iterations)
+    it = -1
     for it in range(s.iterations):
         zeta = float(rng.random()) if s.zeta is None else s.zeta
         beta = (1.0 - zeta) if s.beta is None else s.beta
@@ -258,13 +273,9 @@ def solve_maco(
         )
         lengths = problem.tour_lengths(orders)
 
-        elite_orders, elite_lengths = _group_bests(orders, lengths, group_of_ant, g)
         if s.local_search:
-            for k in range(g):
-                improved, _ = two_opt(problem, elite_orders[k], matrix=search)
-                new_length = problem.tour_length(improved)
-                if new_length < elite_lengths[k]:
-                    elite_orders[k], elite_lengths[k] = improved, new_length
+            _improve(problem, orders, lengths, group_of_ant, g, s.local_search_ants, search)
+        elite_orders, elite_lengths = _group_bests(orders, lengths, group_of_ant, g)
         if g >= 2 and s.exchange != "none":
             _exchange(problem, rng, s.exchange, elite_orders, elite_lengths)
 
@@ -290,10 +301,17 @@ def solve_maco(
                 tau_group[k] = _update(tau_group[k], increments[k], s.rho, s.evaporate, tau_floor)
         if progress is not None:
             progress(it + 1, best_length)  # type: ignore[operator]
+        if (
+            s.patience is not None
+            and best_order is not None
+            and it + 1 - best_iteration >= (s.patience)
+        ):
+            break
+    history = history[: it + 1]
 
     if best_order is None:
         raise InfeasibleError(
-            f"no ant found a collision-free tour in {s.iterations} iterations "
+            f"no ant found a collision-free tour in {it + 1} iterations "
             f"({len(problem.blocked)} blocked pairs); try --solver exact to prove whether one "
             "exists"
         )
@@ -325,10 +343,10 @@ def _construct(
     m = len(group_index)
     n = finite.shape[0]
     ants = np.arange(m)
+    eta_beta = np.exp(beta * log_eta)  # blocked pairs: exp(-inf) = 0
     weights = None
     if s.xi == 0.0:
-        with np.errstate(divide="ignore"):
-            weights = np.exp(zeta * np.log(tau) + beta * log_eta[None])  # (groups, n, n)
+        weights = (tau if zeta == 1.0 else tau**zeta) * eta_beta[None]  # (groups, n, n)
     visited = np.zeros((m, n), dtype=bool)
     orders = np.empty((m, n), dtype=int)
     current = np.full(m, first)
@@ -341,12 +359,13 @@ def _construct(
         if weights is not None:
             w = weights[group_index, current]
         else:
-            with np.errstate(divide="ignore"):
-                w = np.exp(zeta * np.log(tau[group_index, current]) + beta * log_eta[current])
+            rows = tau[group_index, current]
+            w = (rows if zeta == 1.0 else rows**zeta) * eta_beta[current]
         w = np.where(allowed, w, 0.0)
         cumulative = np.cumsum(w, axis=1)
         total = cumulative[:, -1]
-        flat = (total <= 0.0) & allowed.any(axis=1)
+        movable = allowed.any(axis=1)
+        flat = (total <= 0.0) & movable
         if flat.any():  # weights underflowed: uniform among the feasible moves
             cumulative[flat] = np.cumsum(allowed[flat], axis=1)
             total = cumulative[:, -1]
@@ -355,8 +374,8 @@ def _construct(
         if greedy_draws is not None:
             greedy = greedy_draws[step] < s.q0
             choice = np.where(greedy & ~flat, np.argmax(w, axis=1), choice)
-        stuck = ~allowed.any(axis=1)
-        if stuck.any():  # every remaining target is blocked: finish through blocked pairs
+        if not movable.all():
+            stuck = ~movable  # every remaining target is blocked: finish through blocked pairs
             choice = np.where(stuck, np.argmax(~visited, axis=1), choice)
         if s.xi > 0.0:
             gi = group_index
@@ -366,6 +385,24 @@ def _construct(
         visited[ants, choice] = True
         current = choice
     return orders
+
+
+def _improve(
+    problem: TourProblem,
+    orders: np.ndarray,
+    lengths: np.ndarray,
+    group_of_ant: np.ndarray,
+    g: int,
+    k: int,
+    search: tuple[np.ndarray, int] | None,
+) -> None:
+    """2-opt + Or-opt on each group's ``k`` shortest tours, in place."""
+    per = len(lengths) // g
+    ranked = np.argsort(lengths.reshape(g, per), axis=1, kind="stable")[:, :k]
+    chosen = (ranked + np.arange(g)[:, None] * per).ravel()
+    improved, _ = two_opt_batch(problem, orders[chosen], matrix=search)
+    orders[chosen] = improved
+    lengths[chosen] = problem.tour_lengths(improved)
 
 
 def _group_bests(
@@ -388,7 +425,10 @@ def _exchange(
     if mode == "swap":
         if n < 3:
             return
-        pos = np.stack([rng.choice(np.arange(1, n), size=2, replace=False) for _ in range(g)])
+        a = rng.integers(1, n, size=g)
+        b = rng.integers(1, n - 1, size=g)
+        b = b + (b >= a)  # two distinct positions, never the fixed first
+        pos = np.stack([a, b], axis=1)
         trial = elite_orders.copy()
         rows = np.arange(g)
         trial[rows, pos[:, 0]], trial[rows, pos[:, 1]] = (
