@@ -7,6 +7,7 @@ DLS measured in the same run, and the median movement.
 
     .venv/bin/python scripts/bench_ik.py              # quick: 100 targets per robot
     .venv/bin/python scripts/bench_ik.py --n 1000     # the acceptance run
+    .venv/bin/python scripts/bench_ik.py --preset paper --n 100   # the paper's swarm size
 """
 
 from __future__ import annotations
@@ -37,16 +38,17 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--robots", nargs="+", default=["ur5", "panda"])
     parser.add_argument("--no-polish", action="store_true", help="skip the movement stage")
+    parser.add_argument("--preset", choices=["fast", "paper"], default="fast")
     args = parser.parse_args()
-    qpso = QPSOSettings.fast()
-    pso = PSOSettings.fast()
+    qpso = QPSOSettings.fast() if args.preset == "fast" else QPSOSettings.paper()
+    pso = PSOSettings.fast() if args.preset == "fast" else PSOSettings.paper()
     if args.no_polish:
         qpso = qpso.with_refine(minimize_movement=False)
         pso = replace(pso, refine=qpso.refine)
     no_swarm = replace(qpso, particles=1, iterations=0)
     solvers = {
-        "qpso+refine (fast)": lambda p, s: solve_qpso(p, qpso, s),
-        "pso+refine (fast)": lambda p, s: solve_pso(p, pso, s),
+        f"qpso+refine ({args.preset})": lambda p, s: solve_qpso(p, qpso, s),
+        f"pso+refine ({args.preset})": lambda p, s: solve_pso(p, pso, s),
         "dls (pinocchio)": lambda p, s: solve_dls(p, DLSSettings(), s),
         # no swarm: LM from the previous configuration + the movement polish (QPSO's share)
         "refine only": lambda p, s: solve_qpso(p, no_swarm, s),

@@ -65,6 +65,9 @@ def test_qpso_never_leaves_the_limits(table1_robot, seed, alpha, bounds, x, y, z
         for refine in (False, True):
             r = solve_qpso(problem, s.with_refine(enabled=refine, restarts=2), seed)
             assert np.all(r.q >= problem.lower) and np.all(r.q <= problem.upper)
+        pso = PSOSettings(particles=12, iterations=15, vmax_fraction=2.0)
+        r = solve_pso(problem, replace(pso, refine=replace(pso.refine, restarts=2)), seed)
+        assert np.all(r.q >= problem.lower) and np.all(r.q <= problem.upper)
     finally:
         del table1_robot.fk_batch
     visited = np.vstack(seen)
