@@ -58,7 +58,7 @@ def solve_exact(problem: TourProblem) -> TourResult:
     elapsed = time.perf_counter() - start
     return TourResult(
         solver="exact",
-        order=order,
+        order=problem.canonical(order),
         length=float(length),
         history=np.array([length]),
         best_iteration=0,

@@ -213,7 +213,7 @@ def solve_two_opt(problem: TourProblem, *, or_opt: bool = True) -> TourResult:
         )
     return TourResult(
         solver="two-opt",
-        order=order,
+        order=problem.canonical(order),
         length=length,
         history=np.array([length]),
         best_iteration=0,

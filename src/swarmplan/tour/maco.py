@@ -317,7 +317,7 @@ def solve_maco(
         )
     return TourResult(
         solver="maco",
-        order=best_order.astype(int),
+        order=problem.canonical(best_order),
         length=best_length,
         history=history,
         best_iteration=best_iteration,

@@ -180,10 +180,17 @@ class TourProblem:
                 f"{self.first} through unblocked pairs"
             )
 
-    def normalise(self, order: np.ndarray) -> np.ndarray:
-        """Rotate a closed tour so that it starts at :attr:`first` (open tours unchanged)."""
+    def canonical(self, order: np.ndarray) -> np.ndarray:
+        """The tour as reported, starting at :attr:`first`.
+
+        A closed tour is rotated to start at :attr:`first` and runs in the direction whose
+        second target has the smaller index (both directions have the same length; the plan may
+        still reverse it). Open tours are returned unchanged.
+        """
         o = np.asarray(order, dtype=int)
-        if self.closed:
+        if self.closed and len(o) > 2:
             k = int(np.nonzero(o == self.first)[0][0])
             o = np.roll(o, -k)
-        return o
+            if o[1] > o[-1]:
+                o = np.concatenate([o[:1], o[1:][::-1]])
+        return o.copy()

@@ -1,0 +1,136 @@
+"""``swarmplan order SCENE``: order the scene's targets into the shortest collision-free tour."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from swarmplan.commands.common import format_table, print_json
+from swarmplan.errors import InputError
+from swarmplan.scene import Scene, load_scene
+from swarmplan.tour import (
+    TourProblem,
+    TourResult,
+    solve_exact,
+    solve_maco,
+    solve_two_opt,
+)
+from swarmplan.tour.maco import PRESETS
+from swarmplan.tour.settings import SOLVERS, OrderSettings
+
+EXACT_AUTO_MAX = 16
+"""Up to this many targets the exact optimum is also computed, to report the optimality gap."""
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``order`` sub-command."""
+    p = sub.add_parser(
+        "order",
+        help="order the targets into the shortest collision-free tour",
+        description="Order the scene's targets into the shortest tour whose straight segments "
+        "avoid the obstacles (blocked pairs are never used). Options override the scene's "
+        "[order] section. Up to 16 targets the exact optimum is computed too, and the gap "
+        "reported.",
+    )
+    p.add_argument("scene", help="scene file (TOML)")
+    p.add_argument("--solver", choices=SOLVERS, help="maco (default), exact or two-opt")
+    p.add_argument("--preset", choices=PRESETS, help="MACO parameters: paper or tuned (default)")
+    p.add_argument("--groups", type=int, metavar="G", help="MACO groups (1 = plain ACS)")
+    p.add_argument("--ants", type=int, metavar="N", help="MACO ants per iteration")
+    p.add_argument("--iterations", type=int, metavar="N", help="MACO iterations")
+    p.add_argument("--seed", type=int, metavar="S", help="random seed (default 0)")
+    p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    p.set_defaults(func=run)
+
+
+def scene_order_settings(scene: Scene) -> OrderSettings:
+    """The scene's ``[order]`` settings (defaults when the section is absent)."""
+    settings = scene.settings.get("order")
+    return settings if isinstance(settings, OrderSettings) else OrderSettings()
+
+
+def solve(problem: TourProblem, settings: OrderSettings) -> TourResult:
+    """Run the solver the settings name."""
+    if settings.solver == "exact":
+        return solve_exact(problem)
+    if settings.solver == "two-opt":
+        return solve_two_opt(problem)
+    return solve_maco(problem, settings.maco(), seed=settings.seed)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve and print the tour."""
+    for name in ("groups", "ants", "iterations"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
+    if args.seed is not None and args.seed < 0:
+        raise InputError(f"expected a non-negative integer, got {args.seed}", field="--seed")
+    scene = load_scene(args.scene)
+    settings = scene_order_settings(scene).with_overrides(
+        solver=args.solver,
+        preset=args.preset,
+        groups=args.groups,
+        ants=args.ants,
+        iterations=args.iterations,
+        seed=args.seed,
+    )
+    problem = TourProblem.from_scene(scene)
+    result = solve(problem, settings)
+    optimal = result.length if result.optimal else None
+    if optimal is None and problem.n <= EXACT_AUTO_MAX:
+        optimal = solve_exact(problem).length
+    to_unit = scene.to_unit
+    if args.json:
+        out = {
+            "order": [int(k) for k in result.order],
+            "length": float(to_unit(result.length)),
+            "unit": scene.units,
+            "closed": problem.closed,
+            "solver": result.solver,
+            "first": problem.first,
+            "blocked_pairs": len(problem.blocked),
+            "iterations": result.iterations,
+            "best_iteration": result.best_iteration,
+            "time_s": result.time_s,
+            "seed": result.seed,
+        }
+        if optimal is not None:
+            out["optimal_length"] = float(to_unit(optimal))
+            out["gap"] = _gap(result.length, optimal)
+        out["history"] = [float(v) for v in to_unit(result.history)]
+        if result.solver == "maco":
+            out["settings"] = result.info
+        print_json(out)
+        return 0
+    unit = scene.units
+    print(
+        f"{scene.name}: {problem.n} targets, {len(problem.blocked)} of "
+        f"{problem.n * (problem.n - 1) // 2} pairs blocked, "
+        f"{'closed' if problem.closed else 'open'} tour from target {problem.first}"
+    )
+    rows = [
+        [step, int(k), *np.round(to_unit(scene.targets[k]), 3).tolist()]
+        for step, k in enumerate(result.order, start=1)
+    ]
+    print(format_table(["step", "target", f"x ({unit})", f"y ({unit})", f"z ({unit})"], rows))
+    line = f"{result.solver}: length {float(to_unit(result.length)):.4f} {unit}"
+    if result.solver == "maco":
+        line += (
+            f", best found at iteration {result.best_iteration} of {result.iterations}"
+            f" (seed {result.seed})"
+        )
+    print(line + f", {result.time_s:.3f} s")
+    if optimal is not None:
+        gap = 100.0 * _gap(result.length, optimal)
+        print(f"optimum: {float(to_unit(optimal)):.4f} {unit} (gap {gap:.3f} %)")
+    return 0
+
+
+def _gap(length: float, optimal: float) -> float:
+    """Relative optimality gap, with rounding noise below 1e-12 reported as 0."""
+    if optimal <= 0:
+        return 0.0
+    gap = length / optimal - 1.0
+    return 0.0 if abs(gap) < 1e-12 else float(gap)
