@@ -1,17 +1,24 @@
-"""Whole-arm configuration checks per second: batched vs one-by-one, in one run.
+"""Whole-arm configuration checks per second: batched vs one-by-one, hulls vs meshes, in one run.
 
-The Table-1 arm of ``scenes/paper.toml`` against the paper's two cylinders (link_margin from the
-scene). Random configurations inside the joint limits, fixed seed. Measures
+``--robot table1`` (default): the Table-1 arm of ``scenes/paper.toml`` against the paper's two
+cylinders; ``--robot ur5`` / ``--robot panda``: the example-robot-data arms of
+``scenes/ur5_cell.toml`` / ``scenes/panda_shelf.toml`` (mesh collision geometry) against those
+scenes' obstacles; link_margin from the scene. Random configurations inside the joint limits,
+fixed seed. Measures
 
 - one-by-one: ``ArmChecker.config_clear(q)`` in a Python loop (collision + clearance + names);
 - batched: ``ArmChecker.configs_clear(Q)`` (parallel collisions on a GeometryPool plus one
   ``computeDistances`` per configuration);
 - batched booleans only: ``configs_clear(Q, distances=False)``;
-- exact end-effector segment checks per second (the distance-matrix kernel).
+- the same with ``convex_hulls=False`` (the robot's BVH meshes) on ``--mesh-n`` configurations,
+  as the baseline of the hull figures (robots without meshes: identical geometry);
+- exact end-effector segment checks per second (the distance-matrix kernel);
 
-and checks the batched answers equal the one-by-one answers.
+and checks the batched answers equal the one-by-one answers, and that hulls are conservative
+(hull clearance ≤ mesh clearance, hull-clear ⇒ mesh-clear).
 
-Usage: ``.venv/bin/python scripts/bench_collision.py [--n 20000] [--threads 2] [--repeat 3]``
+Usage: ``.venv/bin/python scripts/bench_collision.py [--robot table1|ur5|panda] [--n 20000]
+[--threads 2] [--repeat 3]``
 """
 
 from __future__ import annotations
@@ -29,6 +36,11 @@ from swarmplan.obstacles import build_obstacles
 from swarmplan.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
+SCENES = {
+    "table1": ROOT / "scenes" / "paper.toml",
+    "ur5": ROOT / "scenes" / "ur5_cell.toml",
+    "panda": ROOT / "scenes" / "panda_shelf.toml",
+}
 
 
 def best_rate(fn, n, repeat):
@@ -40,47 +52,83 @@ def best_rate(fn, n, repeat):
     return n / best
 
 
+def rates(checker, Q, single, repeat):
+    """Configs/s: one-by-one, batched, batched booleans, batches of 100."""
+    nq = Q.shape[1]
+    one = best_rate(lambda: [checker.config_clear(q) for q in single], len(single), repeat)
+    batch = best_rate(lambda: checker.configs_clear(Q), len(Q), repeat)
+    bools = best_rate(lambda: checker.configs_clear(Q, distances=False), len(Q), repeat)
+    swarm = Q[: (len(Q) // 100) * 100].reshape(-1, 100, nq)  # swarm-sized batches
+    small = best_rate(lambda: [checker.configs_clear(S) for S in swarm], swarm.size // nq, 1)
+    return one, batch, bools, small
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scene", default=str(ROOT / "scenes" / "paper.toml"))
+    parser.add_argument("--robot", choices=sorted(SCENES), default="table1")
+    parser.add_argument("--scene", help="scene file (default: the robot's scene)")
     parser.add_argument("--n", type=int, default=20000, help="configurations per batch")
     parser.add_argument("--single", type=int, default=4000, help="configurations one-by-one")
+    parser.add_argument("--mesh-n", type=int, default=1000, help="configurations for meshes")
     parser.add_argument("--threads", type=int, default=os.cpu_count() or 1)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
 
-    scene = load_scene(args.scene)
-    checker = ArmChecker.from_scene(scene, n_threads=args.threads)
+    scene = load_scene(args.scene or SCENES[args.robot])
     robot = scene.robot
+    coal_obstacles = build_obstacles(scene.obstacles, scene.path)
+    margin = scene.settings["collision"].link_margin
+    hulls = ArmChecker(robot, coal_obstacles, margin, args.threads, convex_hulls=True)
+    meshes = ArmChecker(robot, coal_obstacles, margin, args.threads, convex_hulls=False)
     rng = np.random.default_rng(0)
     Q = rng.uniform(robot.lower, robot.upper, (args.n, robot.nq))
-    pairs = len(checker.geometry_model.collisionPairs)
+    pairs = len(hulls.geometry_model.collisionPairs)
     print(
-        f"{robot.source}: {checker.n_robot_geoms} link geometries, {len(checker.obstacles)} "
-        f"obstacles, {pairs} collision pairs, link_margin {checker.link_margin * 1e3:g} mm, "
+        f"{robot.source}: {hulls.n_robot_geoms} link geometries, {len(hulls.obstacles)} "
+        f"obstacles, {pairs} collision pairs, link_margin {margin * 1e3:g} mm, "
         f"{args.threads} threads, {os.cpu_count()} CPUs"
     )
 
     single = Q[: args.single]
-    one = best_rate(lambda: [checker.config_clear(q) for q in single], len(single), args.repeat)
-    batch = best_rate(lambda: checker.configs_clear(Q), len(Q), args.repeat)
-    bools = best_rate(lambda: checker.configs_clear(Q, distances=False), len(Q), args.repeat)
-    swarm = Q[: (len(Q) // 100) * 100].reshape(-1, 100, robot.nq)  # swarm-sized batches
-    small = best_rate(lambda: [checker.configs_clear(S) for S in swarm], swarm.size // robot.nq, 1)
+    one, batch, bools, small = rates(hulls, Q, single, args.repeat)
+    QM = Q[: args.mesh_n]
+    m_one, m_batch, m_bools, m_small = rates(meshes, QM, QM[: args.single], 1)
 
-    result = checker.configs_clear(Q)
-    ref = [checker.config_clear(q) for q in single]
+    result = hulls.configs_clear(Q)
+    ref = [hulls.config_clear(q) for q in single]
     agree = np.array_equal(result.clear[: len(single)], [c.clear for c in ref])
     err = np.max(np.abs(result.min_distance[: len(single)] - [c.min_distance for c in ref]))
-    print(f"clear: {result.clear.mean():.1%} of the configurations")
-    print(f"one-by-one config_clear:         {one:12,.0f} configs/s")
-    print(f"batched configs_clear:           {batch:12,.0f} configs/s  ({batch / one:.2f}x)")
-    print(f"batched, booleans only:          {bools:12,.0f} configs/s  ({bools / one:.2f}x)")
-    print(f"batched in batches of 100:       {small:12,.0f} configs/s  ({small / one:.2f}x)")
+    mesh = meshes.configs_clear(QM)
+    excess = float(np.max(result.min_distance[: len(QM)] - mesh.min_distance))
+    unsafe = int(np.sum(result.clear[: len(QM)] & ~mesh.clear))
+    print(
+        f"clear: {result.clear.mean():.1%} of the configurations (meshes: {mesh.clear.mean():.1%})"
+    )
+    print(
+        "                                    hulls [configs/s]   meshes [configs/s]  hulls/meshes"
+    )
+    for label, h, m in (
+        ("one-by-one config_clear", one, m_one),
+        ("batched configs_clear", batch, m_batch),
+        ("batched, booleans only", bools, m_bools),
+        ("batched in batches of 100", small, m_small),
+    ):
+        print(
+            f"{label + ':':32s} {h:14,.0f} ({h / one:5.2f}x) "
+            f"{m:14,.0f} ({m / m_one:5.2f}x) {h / m:8.2f}x"
+        )
     print(f"batched == one-by-one: clear {agree}, max clearance difference {err:.1e} m")
+    print(
+        f"hulls vs meshes on {len(QM)} configurations: max(hull - mesh clearance) {excess:.1e} m, "
+        f"hull-clear but mesh-colliding {unsafe}"
+    )
 
-    obstacles = build_obstacles(scene.obstacles)
-    P = rng.uniform(-0.1, 0.45, (2000, 2, 3))
+    obstacles = build_obstacles(scene.obstacles, scene.path)
+    lo, hi = (
+        np.min([robot.fk(q) for q in single[:200]], 0),
+        np.max([robot.fk(q) for q in single[:200]], 0),
+    )
+    P = rng.uniform(lo, hi, (2000, 2, 3))
     seg = best_rate(lambda: [segment_distances(p, q, obstacles) for p, q in P], len(P), 1)
     print(f"exact EE segment checks:         {seg:12,.0f} segments/s ({len(obstacles)} obstacles)")
 

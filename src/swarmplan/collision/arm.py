@@ -16,6 +16,14 @@ pair), the clearances from one ``pin.computeDistances`` call per configuration o
 that holds only the link–obstacle pairs (``scripts/bench_collision.py`` measures both against the
 one-by-one :meth:`ArmChecker.config_clear`).
 
+Mesh robots (example-robot-data UR5, Panda): by default every BVH mesh of the robot's
+collision geometry is replaced by its convex hull (qhull, :func:`convex_hull`) on the checker's
+copy. BVH mesh–primitive distances cost ~2.5 ms a UR5 configuration; GJK on the hulls is ~20x
+faster. A hull contains its mesh, so the answers stay conservative: hull clearances are ≤ the
+mesh ones and a configuration clear with hulls is clear with meshes (``convex_hulls=False``
+checks the meshes). The hull's vertices are mesh vertices, so :func:`~swarmplan.collision.motion.
+lever_arms` (computed from the meshes' bounding boxes) bounds the hulls too.
+
 Decision: ``min_distance`` is the clearance between the links and the *obstacles* (the quantity
 ``link_margin`` constrains); self-collision only makes a configuration not clear.
 """
@@ -26,6 +34,7 @@ import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -37,6 +46,17 @@ than it saves (measured: 2 threads on 100 configurations run ~10x slower than 1)
 
 ARM_GJK_TOLERANCE = 1e-9
 """GJK tolerance of the link–obstacle clearances [m] (coal's default, 1e-6, is 15 % faster)."""
+
+
+def convex_hull(mesh: coal.BVHModelBase) -> coal.ConvexBase:
+    """The convex hull of a coal BVH mesh, as a coal convex (qhull; the mesh is not modified).
+
+    The hull's vertices are a subset of the mesh's, so it has the same bounding box; it
+    contains the mesh, so its distance to any obstacle is at most the mesh's.
+    """
+    copy = mesh.clone()
+    copy.buildConvexHull(False, "Qt")
+    return copy.convex
 
 
 @dataclass(frozen=True)
@@ -83,6 +103,13 @@ class ArmChecker:
         link_margin: Clearance every link keeps from obstacles [m].
         n_threads: Threads for batches of at least :data:`PARALLEL_MIN_BATCH` configurations
             (default: the machine's CPU count); smaller batches use one.
+        convex_hulls: Replace every BVH mesh of the robot's collision geometry by its convex
+            hull (on this checker's copy; ``robot.collision_model`` is untouched). Mesh–primitive
+            distances on a BVH cost ~0.1 ms a pair; GJK on a hull a few µs. A hull contains its
+            mesh, so the check stays conservative: hull clearances are ≤ the mesh ones, a
+            configuration clear with hulls is clear with meshes (the converse may fail within the
+            hull–mesh gap, and self-collision is checked between hulls too). ``False`` checks
+            the meshes themselves.
     """
 
     def __init__(
@@ -91,6 +118,7 @@ class ArmChecker:
         obstacles: Sequence[CoalObstacle] | Sequence = (),
         link_margin: float = 0.0,
         n_threads: int | None = None,
+        convex_hulls: bool = True,
     ) -> None:
         if link_margin < 0:
             raise ValueError(f"link_margin must be >= 0, got {link_margin}")
@@ -103,6 +131,11 @@ class ArmChecker:
         self._data = model.createData()
         gm = robot.collision_model.copy()
         gm.removeAllCollisionPairs()
+        self.convex_hulls = bool(convex_hulls)
+        if self.convex_hulls:
+            for g in gm.geometryObjects:
+                if isinstance(g.geometry, coal.BVHModelBase):
+                    g.geometry = convex_hull(g.geometry)
         self.n_robot_geoms = gm.ngeoms
         self._names = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
         for o in self.obstacles:

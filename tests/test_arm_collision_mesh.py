@@ -1,0 +1,192 @@
+"""Whole-arm checks of mesh robots (UR5, Panda): convex hulls are conservative and batched = single.
+
+References: the robot's own BVH meshes (``convex_hulls=False``), scipy's qhull (through trimesh)
+for the hull vertices, and a point–polytope distance solved with SLSQP on the hull's facet
+inequalities.
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+import pinocchio as pin
+import pytest
+import trimesh
+from conftest import SCENES
+from scipy.optimize import minimize
+
+from swarmplan.collision import ArmChecker
+from swarmplan.collision.arm import PARALLEL_MIN_BATCH, convex_hull
+from swarmplan.obstacles import build_obstacles
+from swarmplan.scene import load_scene
+
+SCENE_FILES = {"ur5": "ur5_cell.toml", "panda": "panda_shelf.toml"}
+N_RANDOM = 300  # mesh checks cost ~1-2 ms each
+
+
+@pytest.fixture(scope="module", params=sorted(SCENE_FILES))
+def cell(request):
+    """(scene, hull checker, mesh checker, random configurations) of one mesh robot."""
+    scene = load_scene(SCENES / SCENE_FILES[request.param])
+    obstacles = build_obstacles(scene.obstacles, scene.path)
+    margin = scene.settings["collision"].link_margin
+    hulls = ArmChecker(scene.robot, obstacles, margin)
+    meshes = ArmChecker(scene.robot, obstacles, margin, convex_hulls=False)
+    robot = scene.robot
+    Q = np.random.default_rng(7).uniform(robot.lower, robot.upper, (N_RANDOM, robot.nq))
+    return scene, hulls, meshes, Q
+
+
+def mesh_objects(robot):
+    return [
+        g
+        for g in robot.collision_model.geometryObjects
+        if isinstance(g.geometry, coal.BVHModelBase)
+    ]
+
+
+def test_hulls_replace_meshes_on_a_copy(cell):
+    scene, hulls, meshes, _ = cell
+    robot = scene.robot
+    kinds = [type(g.geometry) for g in robot.collision_model.geometryObjects]
+    assert mesh_objects(robot), "the robot has mesh collision geometry"
+    for g in robot.collision_model.geometryObjects:  # robot untouched
+        assert type(g.geometry) is kinds[robot.collision_model.getGeometryId(g.name)]
+    for mine, theirs in zip(
+        hulls.geometry_model.geometryObjects, robot.collision_model.geometryObjects, strict=False
+    ):
+        if isinstance(theirs.geometry, coal.BVHModelBase):
+            assert isinstance(mine.geometry, coal.ConvexBase)
+            assert not isinstance(mine.geometry, coal.BVHModelBase)
+        else:
+            assert type(mine.geometry) is type(theirs.geometry)
+    assert all(
+        isinstance(g.geometry, coal.BVHModelBase) == isinstance(r.geometry, coal.BVHModelBase)
+        for g, r in zip(
+            meshes.geometry_model.geometryObjects,
+            robot.collision_model.geometryObjects,
+            strict=False,
+        )
+    )
+    assert hulls.collision_pairs == meshes.collision_pairs
+
+
+def test_hull_vertices_are_qhulls_and_contain_the_mesh(cell):
+    scene = cell[0]
+    for g in mesh_objects(scene.robot):
+        V = np.asarray(g.geometry.vertices())
+        hull = convex_hull(g.geometry)
+        P = np.asarray(hull.points())
+        reference = trimesh.Trimesh(V).convex_hull  # scipy qhull
+        assert len(P) == len(reference.vertices)
+        # same vertex set (each coal hull vertex is a reference hull vertex)
+        gap = np.min(np.linalg.norm(P[:, None] - reference.vertices[None], axis=2), axis=1)
+        assert gap.max() < 1e-12
+        # every mesh vertex is inside the hull (facet inequalities n·x <= n·v0)
+        n = reference.face_normals
+        b = np.einsum("ij,ij->i", n, reference.triangles[:, 0])
+        assert np.max(V @ n.T - b) < 1e-9
+
+
+def point_hull_distance(P: np.ndarray, x: np.ndarray) -> float:
+    """Distance from a point outside to the convex hull of points P, by SLSQP on the facets."""
+    hull = trimesh.Trimesh(P).convex_hull
+    n = hull.face_normals
+    b = np.einsum("ij,ij->i", n, hull.triangles[:, 0])
+    res = minimize(
+        lambda y: np.sum((y - x) ** 2),
+        P.mean(0),
+        jac=lambda y: 2 * (y - x),
+        constraints=[{"type": "ineq", "fun": lambda y: b - n @ y, "jac": lambda y: -n}],
+        method="SLSQP",
+        options={"ftol": 1e-16, "maxiter": 500},
+    )
+    assert res.success
+    return float(np.linalg.norm(res.x - x))
+
+
+def test_hull_distance_matches_a_point_polytope_reference():
+    scene = load_scene(SCENES / "ur5_cell.toml")
+    g = next(o for o in mesh_objects(scene.robot) if o.name.startswith("upper_arm"))
+    hull = convex_hull(g.geometry)
+    P = np.asarray(hull.points())
+    rng = np.random.default_rng(3)
+    centre = P.mean(0)
+    radius = 0.01
+    sphere = coal.Sphere(radius)
+    request = coal.DistanceRequest()
+    request.gjk_tolerance = 1e-12
+    for _ in range(6):
+        u = rng.normal(size=3)
+        x = centre + (0.25 + 0.2 * rng.random()) * u / np.linalg.norm(u)
+        result = coal.DistanceResult()
+        coal.distance(
+            hull, coal.Transform3s(), sphere, coal.Transform3s(np.eye(3), x), request, result
+        )
+        ref = point_hull_distance(P, x) - radius
+        assert ref > 0
+        assert result.min_distance == pytest.approx(ref, abs=1e-6)
+
+
+def test_hull_clearance_never_exceeds_mesh_clearance(cell):
+    _, hulls, meshes, Q = cell
+    h, m = hulls.configs_clear(Q), meshes.configs_clear(Q)
+    assert np.all(h.min_distance <= m.min_distance + 1e-9)
+    # not vacuous: the sample has clear configurations close to the obstacles
+    near = (m.min_distance > 0) & (m.min_distance < 0.1)
+    assert near.sum() >= 10
+    assert np.all(np.isfinite(h.min_distance))
+
+
+def test_a_mesh_collision_is_a_hull_collision(cell):
+    _, hulls, meshes, Q = cell
+    h, m = hulls.configs_clear(Q, distances=False), meshes.configs_clear(Q, distances=False)
+    assert (~m.clear).sum() >= 10  # obstacle and self-collisions in the sample
+    assert not np.any(h.clear & ~m.clear)
+    self_hits = [meshes.config_clear(q).self_collision for q in Q[~m.clear][:40]]
+    assert any(self_hits) and not all(self_hits)
+
+
+@pytest.mark.parametrize("n", [100, PARALLEL_MIN_BATCH])
+def test_batched_equals_one_by_one(cell, n):
+    scene, hulls, _, _ = cell
+    robot = scene.robot
+    Q = np.random.default_rng(n).uniform(robot.lower, robot.upper, (n, robot.nq))
+    batch = hulls.configs_clear(Q)
+    single = [hulls.config_clear(q) for q in Q]
+    np.testing.assert_array_equal(batch.clear, [c.clear for c in single])
+    # GJK warm starts depend on the call history: equal up to rounding
+    np.testing.assert_allclose(
+        batch.min_distance, [c.min_distance for c in single], rtol=0, atol=1e-12
+    )
+
+
+def test_hull_clearance_equals_a_direct_coal_query(cell):
+    """config_clear's clearance is the min over links of coal.distance to each obstacle."""
+    scene, hulls, _, Q = cell
+    robot = scene.robot
+    data = robot.model.createData()
+    request = coal.DistanceRequest()
+    request.gjk_tolerance = 1e-12
+    for q in Q[:10]:
+        pin.framesForwardKinematics(robot.model, data, q)
+        pin.updateGlobalPlacements(robot.model, data)
+        best = np.inf
+        for g in hulls.geometry_model.geometryObjects[: hulls.n_robot_geoms]:
+            M = data.oMi[g.parentJoint] * g.placement
+            for o in hulls.obstacles:
+                result = coal.DistanceResult()
+                coal.distance(
+                    g.geometry,
+                    coal.Transform3s(M.rotation, M.translation),
+                    o.geometry,
+                    coal.Transform3s(o.placement.rotation, o.placement.translation),
+                    request,
+                    result,
+                )
+                best = min(best, result.min_distance)
+        check = hulls.config_clear(q)
+        if best > 0:
+            assert check.min_distance == pytest.approx(best, abs=1e-8)
+        else:
+            assert check.min_distance <= 1e-8
