@@ -22,6 +22,8 @@ from typing import Literal
 from swarmplan.errors import InputError
 from swarmplan.fields import Fields
 from swarmplan.tour.maco import PRESETS, MacoSettings
+from swarmplan.tour.problem import TourProblem
+from swarmplan.tour.result import TourResult
 
 Solver = Literal["maco", "exact", "two-opt"]
 SOLVERS: tuple[str, ...] = ("maco", "exact", "two-opt")
@@ -63,7 +65,7 @@ def parse(fields: Fields, scale: float) -> OrderSettings:
     del scale
     optional = {}
     for key in ("groups", "ants", "iterations"):
-        if fields.has(key):
+        if fields.raw(key, None) is not None:  # raw() also marks the key as known
             optional[key] = fields.integer(key, minimum=1)
     settings = OrderSettings(
         solver=fields.string("solver", "maco", choices=SOLVERS),  # type: ignore[arg-type]
@@ -77,3 +79,16 @@ def parse(fields: Fields, scale: float) -> OrderSettings:
     except InputError as exc:  # an inconsistent combination, e.g. ants not a multiple of groups
         raise fields.fail(None, exc.message, exc.choices) from None
     return settings
+
+
+def run_order(problem: TourProblem, settings: OrderSettings) -> TourResult:
+    """Solve ``problem`` with the solver ``settings`` selects (MACO with its seed by default)."""
+    from swarmplan.tour.exact import solve_exact
+    from swarmplan.tour.local_search import solve_two_opt
+    from swarmplan.tour.maco import solve_maco
+
+    if settings.solver == "exact":
+        return solve_exact(problem)
+    if settings.solver == "two-opt":
+        return solve_two_opt(problem)
+    return solve_maco(problem, settings.maco(), seed=settings.seed)
