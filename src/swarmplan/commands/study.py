@@ -39,6 +39,8 @@ from swarmplan.tour.maco import PRESETS
 RUNS_FILE = "runs.jsonl"
 CONFIG_FILE = "study.json"
 SUMMARY_FILE = "summary.json"
+SCHEDULER_TIMEOUT_S = 10.0
+"""How long to wait for a Dask scheduler to answer [s]."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -113,7 +115,7 @@ def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
                 field="--scheduler",
             ) from None
         try:
-            client = Client(args.scheduler, timeout=10)
+            client = Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S)
         except OSError as exc:
             raise InputError(
                 f"cannot reach the Dask scheduler {args.scheduler!r}: {exc}", field="--scheduler"
