@@ -12,12 +12,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import trimesh
-from conftest import SCENES
+from conftest import ROBOTS, SCENES
 from scipy.optimize import minimize
 
 from swarmplan.collision import ArmChecker
 from swarmplan.collision.arm import PARALLEL_MIN_BATCH, convex_hull
+from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Sphere
 from swarmplan.obstacles import build_obstacles
+from swarmplan.robot import Robot
 from swarmplan.scene import load_scene
 
 SCENE_FILES = {"ur5": "ur5_cell.toml", "panda": "panda_shelf.toml"}
@@ -131,7 +133,9 @@ def test_hull_distance_matches_a_point_polytope_reference():
 def test_hull_clearance_never_exceeds_mesh_clearance(cell):
     _, hulls, meshes, Q = cell
     h, m = hulls.configs_clear(Q), meshes.configs_clear(Q)
-    assert np.all(h.min_distance <= m.min_distance + 1e-9)
+    separated = h.min_distance > 0  # GJK (tolerance 1e-9 m); penetration depths come from EPA
+    assert np.all(h.min_distance[separated] <= m.min_distance[separated] + 1e-9)
+    assert np.all(h.min_distance[m.min_distance <= 0] <= 1e-6)  # penetrating meshes: hulls too
     # not vacuous: the sample has clear configurations close to the obstacles
     near = (m.min_distance > 0) & (m.min_distance < 0.1)
     assert near.sum() >= 10
@@ -155,10 +159,9 @@ def test_batched_equals_one_by_one(cell, n):
     batch = hulls.configs_clear(Q)
     single = [hulls.config_clear(q) for q in Q]
     np.testing.assert_array_equal(batch.clear, [c.clear for c in single])
-    # GJK warm starts depend on the call history: equal up to rounding
-    np.testing.assert_allclose(
-        batch.min_distance, [c.min_distance for c in single], rtol=0, atol=1e-12
-    )
+    # batched computes only the pairs the bounding spheres cannot rule out, one-by-one all of
+    # them; without GJK warm starts a pair's distance depends on the placements alone
+    np.testing.assert_array_equal(batch.min_distance, [c.min_distance for c in single])
 
 
 def test_hull_clearance_equals_a_direct_coal_query(cell):
@@ -190,3 +193,50 @@ def test_hull_clearance_equals_a_direct_coal_query(cell):
             assert check.min_distance == pytest.approx(best, abs=1e-8)
         else:
             assert check.min_distance <= 1e-8
+
+
+def bound_obstacles(tmp_path):
+    """A rotated box, a cylinder, a sphere and a (box-shaped) mesh around the UR5's workspace."""
+    stl = tmp_path / "block.stl"
+    trimesh.creation.box((0.2, 0.1, 0.3)).export(stl)
+    return [
+        Box("box", np.array([0.4, -0.1, 0.2]), np.array([0.2, 0.3, 0.1]), np.deg2rad([10, 20, 30])),
+        Cylinder("cyl", np.array([-0.3, 0.3]), 0.05, -0.1, 0.6),
+        Sphere("ball", np.array([0.1, 0.45, 0.4]), 0.08),
+        Mesh("block", stl, 1.0, np.array([-0.2, -0.4, 0.3]), np.deg2rad([0, 40, 0])),
+    ]
+
+
+@pytest.mark.parametrize("source", ["ur5", "panda", "table1"])
+def test_pair_bounds_are_lower_bounds_and_the_minimum_is_exact(source, tmp_path):
+    robot = (
+        Robot.from_urdf(ROBOTS / "table1_arm.urdf", ee_frame="tool")
+        if source == "table1"
+        else Robot.load(source)
+    )
+    checker = ArmChecker(robot, bound_obstacles(tmp_path), 0.005)
+    bounds = checker._bounds
+    assert bounds is not None
+    Q = np.random.default_rng(11).uniform(robot.lower, robot.upper, (200, robot.nq))
+    # sphere centres from the numpy kinematics equal Pinocchio's geometry placements
+    model, data = robot.model, robot.model.createData()
+    dm = checker._distance_model
+    dd = pin.GeometryData(dm)
+    for request in dd.distanceRequests:
+        request.gjk_tolerance = 1e-12
+    C = bounds.centres(Q)
+    lower = bounds.lower(Q)
+    pair_distance = np.empty_like(lower)
+    for i, q in enumerate(Q):
+        pin.computeDistances(model, data, dm, dd, q)
+        pair_distance[i] = [r.min_distance for r in dd.distanceResults]
+        for g in range(checker.n_robot_geoms):
+            local = dm.geometryObjects[g].geometry.clone()
+            local.computeLocalAABB()
+            centre = dd.oMg[g].act(np.asarray(local.aabb_center))
+            assert np.linalg.norm(centre - C[i, g]) < 1e-12
+    assert np.all(lower <= pair_distance + 1e-9)
+    assert np.mean(lower > 0) > 0.3  # the bounds are informative, not all -inf
+    got = checker.configs_clear(Q).min_distance
+    ref = pair_distance.min(axis=1)
+    assert np.all(np.abs(got - ref) <= np.where(ref > 0, 2e-9, 2e-6))

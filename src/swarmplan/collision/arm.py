@@ -12,9 +12,14 @@ plus every obstacle (on the universe joint, at its world pose). Collision pairs:
 
 :meth:`ArmChecker.configs_clear` is the batched path swarms and motions call: the booleans come
 from ``pin.computeCollisionsInParallel`` on a ``GeometryPool`` (C++ threads, no Python per
-pair), the clearances from one ``pin.computeDistances`` call per configuration on a second model
-that holds only the link–obstacle pairs (``scripts/bench_collision.py`` measures both against the
-one-by-one :meth:`ArmChecker.config_clear`).
+pair), the clearances from a second model that holds only the link–obstacle pairs. For the
+clearances, a numpy forward kinematics of the whole batch gives a lower bound on every pair's
+distance (the sphere around each link geometry against the exact signed distance of a box,
+cylinder or sphere obstacle); each configuration then computes exact distances in increasing
+bound and stops at the first bound not below the smallest distance found, so the minimum is
+the one over all pairs, usually after one or two GJK calls instead of all (``scripts/
+bench_collision.py`` measures both against the one-by-one :meth:`ArmChecker.config_clear`,
+which computes every pair).
 
 Mesh robots (example-robot-data UR5, Panda): by default every BVH mesh of the robot's
 collision geometry is replaced by its convex hull (qhull, :func:`convex_hull`) on the checker's
@@ -31,6 +36,7 @@ Decision: ``min_distance`` is the clearance between the links and the *obstacles
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -57,6 +63,173 @@ def convex_hull(mesh: coal.BVHModelBase) -> coal.ConvexBase:
     copy = mesh.clone()
     copy.buildConvexHull(False, "Qt")
     return copy.convex
+
+
+BOUND_SLACK = 1e-9
+"""Subtracted from every bounding-sphere lower bound [m], so rounding never skips a pair."""
+
+
+def _local_sphere(geometry) -> tuple[np.ndarray, float]:
+    """Centre (geometry frame) [m] and radius [m] of the sphere around a geometry's local AABB."""
+    copy = geometry.clone()
+    copy.computeLocalAABB()
+    return np.asarray(copy.aabb_center, dtype=float).copy(), float(copy.aabb_radius)
+
+
+def _signed_distance_function(geometry):
+    """Vectorised lower bound on the signed distance of points to a coal geometry [m].
+
+    Exact for boxes, cylinders and spheres; the distance to the bounding sphere otherwise.
+    Points are in the geometry's frame, shape (..., 3).
+    """
+    if isinstance(geometry, coal.Box):
+        half = np.asarray(geometry.halfSide, dtype=float).copy()
+
+        def sdf(X):
+            d = np.abs(X) - half
+            return np.linalg.norm(np.maximum(d, 0.0), axis=-1) + np.minimum(d.max(axis=-1), 0.0)
+
+    elif isinstance(geometry, coal.Cylinder):
+        radius, half_length = float(geometry.radius), float(geometry.halfLength)
+
+        def sdf(X):
+            radial = np.hypot(X[..., 0], X[..., 1]) - radius
+            axial = np.abs(X[..., 2]) - half_length
+            outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+            return outside + np.minimum(np.maximum(radial, axial), 0.0)
+
+    elif isinstance(geometry, coal.Sphere):
+        radius = float(geometry.radius)
+
+        def sdf(X):
+            return np.linalg.norm(X, axis=-1) - radius
+
+    else:
+        centre, radius = _local_sphere(geometry)
+
+        def sdf(X):
+            return np.linalg.norm(X - centre, axis=-1) - radius
+
+    return sdf
+
+
+class _UnsupportedJointError(Exception):
+    """A joint the vectorised kinematics of :class:`_PairBounds` does not handle."""
+
+
+class _PairBounds:
+    """Lower bounds on every link–obstacle distance of many configurations, vectorised.
+
+    Each link geometry lies inside the sphere around its local AABB (centre ``c``, radius
+    ``r``), so its signed distance to a convex obstacle is at least ``sd(c) − r`` (separated:
+    the triangle inequality; penetrating: the geometry's penetration depth is at most the
+    sphere's, ``r − sd(c)``). ``sd`` is exact for boxes, cylinders and spheres and the
+    distance to a bounding sphere for other obstacles. Sphere centres come from a numpy
+    forward kinematics over the batch (1-dof revolute and prismatic joints, axes read from the
+    Pinocchio model); :meth:`build` returns ``None`` for other joints.
+    """
+
+    def __init__(self, model, objects, obstacles, pairs) -> None:
+        data = model.createData()
+        q = pin.neutral(model)
+        self._steps = []
+        for k in range(1, model.njoints):
+            joint = model.joints[k]
+            if joint.nq != 1 or joint.nv != 1:
+                raise _UnsupportedJointError(joint.shortname())
+            q1 = q.copy()
+            q1[joint.idx_q] = 1.0
+            pin.forwardKinematics(model, data, q1)
+            motion = model.jointPlacements[k].inverse() * data.liMi[k]
+            w = np.asarray(pin.log3(motion.rotation), dtype=float)
+            t = np.asarray(motion.translation, dtype=float)
+            if abs(np.linalg.norm(w) - 1) < 1e-9 and np.linalg.norm(t) < 1e-12:
+                kind, axis = "revolute", w
+            elif np.linalg.norm(w) < 1e-12 and abs(np.linalg.norm(t) - 1) < 1e-9:
+                kind, axis = "prismatic", t
+            else:
+                raise _UnsupportedJointError(joint.shortname())
+            P = model.jointPlacements[k]
+            self._steps.append(
+                (
+                    k,
+                    model.parents[k],
+                    joint.idx_q,
+                    kind,
+                    axis,
+                    P.rotation.copy(),
+                    P.translation.copy(),
+                )
+            )
+        self._njoints = model.njoints
+        spheres = [_local_sphere(g.geometry) for g in objects]
+        self._joint = np.array([g.parentJoint for g in objects])
+        self._centre = np.array(
+            [g.placement.act(c) for g, (c, _) in zip(objects, spheres, strict=True)]
+        )
+        self._radius = np.array([r for _, r in spheres])
+        self._obstacles = [
+            (
+                o.placement.rotation.copy(),
+                o.placement.translation.copy(),
+                _signed_distance_function(o.geometry),
+            )
+            for o in obstacles
+        ]
+        self._pairs = pairs  # (link geometry index, obstacle index) per distance pair
+
+    @classmethod
+    def build(cls, model, objects, obstacles, pairs) -> _PairBounds | None:
+        """The bounds, or ``None`` (every pair is then computed).
+
+        ``None`` when a joint is not 1-dof revolute or prismatic, or when the numpy kinematics
+        disagree with Pinocchio's at a test configuration.
+        """
+        try:
+            bounds = cls(model, objects, obstacles, pairs)
+        except _UnsupportedJointError:
+            return None
+        q = 0.3 + 0.37 * np.arange(model.nq)  # any values: 1-dof joints only
+        data = model.createData()
+        pin.forwardKinematics(model, data, q)
+        expected = [
+            data.oMi[int(j)].act(c) for j, c in zip(bounds._joint, bounds._centre, strict=True)
+        ]
+        if not np.allclose(bounds.centres(q[None])[0], expected, rtol=0, atol=1e-9):
+            return None
+        return bounds
+
+    def centres(self, Q: np.ndarray) -> np.ndarray:
+        """World centres of the link spheres, shape (N, links, 3) [m]."""
+        n = len(Q)
+        R = np.empty((self._njoints, n, 3, 3))
+        t = np.empty((self._njoints, n, 3))
+        R[0], t[0] = np.eye(3), 0.0
+        for k, parent, idx, kind, axis, Rp, tp in self._steps:
+            Rk = R[parent] @ Rp  # (N, 3, 3)
+            tk = t[parent] + R[parent] @ tp
+            if kind == "revolute":
+                K = np.array(
+                    [[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]
+                )
+                s, c = np.sin(Q[:, idx])[:, None, None], np.cos(Q[:, idx])[:, None, None]
+                Rk = Rk @ (np.eye(3) + s * K + (1 - c) * (K @ K))
+            else:
+                tk = tk + (Rk @ axis) * Q[:, idx, None]
+            R[k], t[k] = Rk, tk
+        return np.einsum("gnij,gj->ngi", R[self._joint], self._centre) + t[self._joint].transpose(
+            1, 0, 2
+        )
+
+    def lower(self, Q: np.ndarray) -> np.ndarray:
+        """Lower bound of each distance pair's signed distance, shape (N, pairs) [m]."""
+        C = self.centres(Q)
+        per_obstacle = np.stack(
+            [sdf((C - tp) @ Rp) for Rp, tp, sdf in self._obstacles], axis=-1
+        )  # (N, links, obstacles)
+        per_obstacle -= self._radius[None, :, None] + BOUND_SLACK
+        links, obstacles = self._pairs
+        return per_obstacle[:, links, obstacles]
 
 
 @dataclass(frozen=True)
@@ -170,8 +343,21 @@ class ArmChecker:
                 dm.addCollisionPair(pin.CollisionPair(a, b))
         self._distance_model = dm
         self._distance_data = pin.GeometryData(dm)
-        for request in self._distance_data.distanceRequests:
-            request.gjk_tolerance = ARM_GJK_TOLERANCE
+        with warnings.catch_warnings():  # the flag is deprecated, yet Pinocchio sets it
+            warnings.simplefilter("ignore", DeprecationWarning)
+            for request in self._distance_data.distanceRequests:
+                request.gjk_tolerance = ARM_GJK_TOLERANCE
+                # No warm start from the previous query: a pair's distance depends on the
+                # placements alone, so skipping pairs (and the call order) changes nothing.
+                request.enable_cached_gjk_guess = False
+                request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+        pairs = (
+            np.array([p.first for p in dm.collisionPairs], int),
+            np.array([p.second - n_rob for p in dm.collisionPairs], int),
+        )
+        self._bounds = _PairBounds.build(
+            model, list(dm.geometryObjects)[:n_rob], self.obstacles, pairs
+        )
         from swarmplan.collision.motion import lever_arms
 
         self.lever_arms = lever_arms(robot)
@@ -261,13 +447,42 @@ class ArmChecker:
             return ConfigsCheck(clear, np.full(n, np.nan))
         if not self.obstacles:
             return ConfigsCheck(clear, np.full(n, np.inf))
+        return ConfigsCheck(clear, self._clearances(Q))
+
+    def _clearances(self, Q: np.ndarray) -> np.ndarray:
+        """Link–obstacle clearance of each configuration, exact for the checked geometry [m].
+
+        The same numbers as :meth:`config_clear` (which computes every pair): each pair's
+        distance is a function of the placements alone (no GJK warm start).
+
+        With :class:`_PairBounds`, each configuration's pairs are visited in increasing lower
+        bound and the visit stops at the first bound not below the smallest distance found:
+        every skipped pair is at least that far, so the minimum is the one over all pairs.
+        """
         model, data = self._model, self._data
         dm, dd = self._distance_model, self._distance_data
-        results = dd.distanceResults
-        out = np.empty(n)
+        out = np.empty(len(Q))
+        if self._bounds is None:
+            results = dd.distanceResults
+            for i, q in enumerate(Q):
+                out[i] = results[pin.computeDistances(model, data, dm, dd, q)].min_distance
+            return out
+        lower = self._bounds.lower(Q)
+        order = np.argsort(lower, axis=1)
+        lower = np.take_along_axis(lower, order, axis=1)
+        update, distance = pin.updateGeometryPlacements, pin.computeDistance
+        inf = float("inf")
         for i, q in enumerate(Q):
-            out[i] = results[pin.computeDistances(model, data, dm, dd, q)].min_distance
-        return ConfigsCheck(clear, out)
+            update(model, data, dm, dd, q)
+            best = inf
+            for k, bound in zip(order[i].tolist(), lower[i].tolist(), strict=True):
+                if bound >= best:
+                    break
+                d = distance(dm, dd, k).min_distance
+                if d < best:
+                    best = d
+            out[i] = best
+        return out
 
     def motion_clear(self, waypoints: np.ndarray):
         """Check a joint-space polyline; see :func:`swarmplan.collision.motion.motion_clear`."""
