@@ -93,7 +93,11 @@ class _Tracker:
         norm = np.linalg.norm(grad)
         if not np.isfinite(norm) or norm == 0.0:
             return np.zeros_like(q)
-        urgency = min(1.0, (self.margin + self.buffer - d[0]) / self.buffer)
+        urgency = (
+            1.0
+            if np.isinf(self.buffer)
+            else min(1.0, (self.margin + self.buffer - d[0]) / self.buffer)
+        )
         return urgency * self.max_joint_step * grad / norm
 
     def step(self, q: np.ndarray, p_ref: np.ndarray, q_ref: np.ndarray, iterations: int = 6):
@@ -194,3 +198,50 @@ def track_line(
     )
     position_error = float(np.linalg.norm(P - np.asarray(refs), axis=1).max())
     return TrackedLine(W, line_error, position_error, tail)
+
+
+def improve_clearance(
+    robot: Robot,
+    q: np.ndarray,
+    clearance: ClearanceFn,
+    clearance_margin: float,
+    *,
+    goal: float | None = None,
+    iterations: int = 400,
+    max_joint_step: float = 0.02,
+) -> np.ndarray:
+    """Move the arm in its self-motion (end effector fixed) to increase whole-arm clearance.
+
+    A local method: gradient ascent of the clearance projected on the null space of the position
+    Jacobian, the end effector held by least-squares corrections. It stops when the clearance
+    reaches ``goal`` (default ``clearance_margin`` + 1 mm) or stops improving.
+
+    Args:
+        robot: The arm.
+        q: Start configuration (its end-effector position is kept) [rad or m].
+        clearance: Whole-arm clearance ``Q (N, nq) -> (N,)`` [m].
+        clearance_margin: Clearance the arm must keep [m].
+        goal: Clearance to reach [m].
+        iterations: Largest number of steps.
+        max_joint_step: Largest joint step [rad].
+
+    Returns:
+        The configuration reached (``q`` itself if nothing better was found).
+    """
+    goal = clearance_margin + 1e-3 if goal is None else goal
+    p = robot.fk(q)
+    tracker = _Tracker(robot, clearance, goal, np.inf, 1e-6, max_joint_step)
+    best_q, best_d = np.asarray(q, dtype=float), float(clearance(np.asarray(q)[None])[0])
+    current, stall = best_q, 0
+    for _ in range(iterations):
+        if best_d >= goal:
+            break
+        current = tracker.step(current, p, current)
+        d = float(clearance(current[None])[0])
+        if d > best_d + 1e-7 and np.linalg.norm(robot.fk(current) - p) < 1e-10:
+            best_q, best_d, stall = current, d, 0
+        else:
+            stall += 1
+            if stall > 20:
+                break
+    return best_q

@@ -23,11 +23,17 @@ class PlanSettings:
             same both ways; joint movement is not: the paper leaves this open.)
         rescue_seeds: Extra IK solves (paper preset, new seeds) for a target whose
             least-movement configuration is not clear of the obstacles.
+        repair_tour: When the whole arm cannot follow an edge's straight segment clear of the
+            obstacles (both end configurations being clear), block that edge and order again.
+            The paper checks only the end effector's segment; this makes the tour arm-aware.
+        max_repairs: Largest number of such re-orderings.
     """
 
     spacing: float = 1e-3
     direction: Direction = "least_movement"
-    rescue_seeds: int = 4
+    rescue_seeds: int = 2
+    repair_tour: bool = True
+    max_repairs: int = 8
 
 
 def parse(fields: Fields, scale: float) -> PlanSettings:
@@ -35,7 +41,9 @@ def parse(fields: Fields, scale: float) -> PlanSettings:
     settings = PlanSettings(
         spacing=fields.number("spacing", 1e-3 / scale, positive=True) * scale,
         direction=fields.string("direction", "least_movement", choices=DIRECTIONS),  # type: ignore[arg-type]
-        rescue_seeds=fields.integer("rescue_seeds", 4, minimum=0),
+        rescue_seeds=fields.integer("rescue_seeds", 2, minimum=0),
+        repair_tour=fields.boolean("repair_tour", True),
+        max_repairs=fields.integer("max_repairs", 8, minimum=0),
     )
     fields.finish()
     return settings
