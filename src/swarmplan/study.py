@@ -18,6 +18,7 @@ with β = 1 − ζ, from its own seed.
 from __future__ import annotations
 
 import signal
+import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor, Future, as_completed
 from dataclasses import asdict, dataclass, replace
@@ -94,7 +95,7 @@ class RunRecord:
         """JSON record with lengths in the scene unit (``scale`` metres per unit)."""
         d = asdict(self)
         d["length"] = self.length / scale
-        d["history"] = [round(v / scale, 6) for v in self.history]
+        d["history"] = [round(v / scale, 6) if np.isfinite(v) else None for v in self.history]
         return d
 
     @classmethod
@@ -102,7 +103,7 @@ class RunRecord:
         """Inverse of :meth:`to_json`."""
         fields = {k: d[k] for k in cls.__dataclass_fields__}
         fields["length"] = float(d["length"]) * scale
-        fields["history"] = [float(v) * scale for v in d["history"]]
+        fields["history"] = [np.inf if v is None else float(v) * scale for v in d["history"]]
         return cls(**fields)
 
 
@@ -225,7 +226,7 @@ def summarise(
         stats["at_reference_fraction"] = float(np.mean(lengths <= reference * (1 + 1e-9)))
         stats["within_0.5pct_fraction"] = float(np.mean(lengths <= reference * 1.005))
         histories = _histories(rs) / scale
-        if histories.shape[1] >= 200:
+        if histories.shape[1] >= 200 and np.isfinite(histories[:, 199]).all():
             stats["mean_at_iteration_200"] = float(histories[:, 199].mean())
         if paper and g in paper:
             stats["paper"] = paper[g]
@@ -253,7 +254,10 @@ def plot_convergence(
     for ax, g in zip(axes[0], groups, strict=True):
         h = _histories([r for r in records if r.groups == g]) / scale
         it = np.arange(1, h.shape[1] + 1)
-        mu, sigma = h.mean(axis=0), h.std(axis=0)
+        h = np.where(np.isfinite(h), h, np.nan)  # iterations before a run's first feasible tour
+        with warnings.catch_warnings():  # an iteration where no run has a tour yet
+            warnings.simplefilter("ignore", RuntimeWarning)
+            mu, sigma = np.nanmean(h, axis=0), np.nanstd(h, axis=0)
         ax.plot(it, mu, color="C0", label="mean μ")
         ax.plot(it, mu + 3 * sigma, "--", color="C1", label="μ ± 3σ")
         ax.plot(it, mu - 3 * sigma, "--", color="C1")

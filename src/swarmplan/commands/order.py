@@ -99,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
         if optimal is not None:
             out["optimal_length"] = float(to_unit(optimal))
             out["gap"] = _gap(result.length, optimal)
-        out["history"] = [float(v) for v in to_unit(result.history)]
+        out["history"] = [float(v) if np.isfinite(v) else None for v in to_unit(result.history)]
         if result.solver == "maco":
             out["settings"] = result.info
         print_json(out)
