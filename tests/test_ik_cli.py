@@ -86,6 +86,16 @@ def test_unreachable_target_exits_1_and_json_lists_every_target(capsys, tmp_path
     assert "target 1" in err and "unreachable" in err
 
 
+def test_tour_order_runs_the_ordering_first(capsys):
+    code, out, err = _run(
+        capsys, SCENES / "paper.toml", "--order", "tour", "--preset", "fast", "--json"
+    )
+    assert code == 0, err
+    doc = json.loads(out)
+    assert sorted(doc["order"]) == list(range(15)) and doc["order"][0] == 0
+    assert all(t["error"] <= 1e-6 for t in doc["targets"])
+
+
 @pytest.mark.parametrize(
     ("order", "message"),
     [

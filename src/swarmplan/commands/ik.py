@@ -81,19 +81,33 @@ def parse_order(text: str, scene: Scene) -> list[int]:
 
 
 def tour_order(scene: Scene) -> list[int]:
-    """The scene's tour (ordering run first), visiting each target once from ``scene.first``."""
+    """The scene's tour: the ``[order]`` section's solver run first (tuned MACO by default).
+
+    The tour starts at the scene's ``first`` target and, when closed, runs in the tour solver's
+    reported direction; each target is visited once (the return to the first is not re-solved).
+    """
     try:
-        from swarmplan.tour import solve_order  # type: ignore[attr-defined]
-    except ImportError:
+        from swarmplan.tour import TourProblem, solve_exact, solve_maco, solve_two_opt
+        from swarmplan.tour.settings import OrderSettings
+    except ImportError as exc:
         raise InputError(
-            "'tour' needs the tour ordering (swarmplan.tour.solve_order), which is not "
-            "available in this build; use 'file' or list the indices",
+            f"'tour' needs the tour ordering (swarmplan.tour), which cannot be imported: {exc}; "
+            "use 'file' or list the indices",
             field="--order",
         ) from None
-    result = solve_order(scene)
-    order = [int(i) for i in getattr(result, "order", result)]
+    settings = scene.settings.get("order")
+    if not isinstance(settings, OrderSettings):
+        settings = OrderSettings()
+    problem = TourProblem.from_scene(scene)
+    if settings.solver == "exact":
+        result = solve_exact(problem)
+    elif settings.solver == "two-opt":
+        result = solve_two_opt(problem)
+    else:
+        result = solve_maco(problem, settings.maco(), seed=settings.seed)
+    order = [int(i) for i in result.order]
     if len(order) > 1 and order[0] == order[-1]:
-        order = order[:-1]  # a closed tour's return to its first target
+        order = order[:-1]
     return order
 
 

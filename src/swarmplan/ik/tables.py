@@ -66,8 +66,8 @@ def table3_rows(seq: SequenceResult, scale: float = 1e-3) -> list[list[str]]:
     rows = []
     for k, step in enumerate(seq.steps, start=1):
         r = step.result
-        target = ", ".join(f"{v:.4f}" for v in r.target / scale)
-        actual = ", ".join(f"{v:.4f}" for v in r.position / scale)
+        target = ", ".join(f"{round(float(v), 4) + 0.0:.4f}" for v in r.target / scale)
+        actual = ", ".join(f"{round(float(v), 4) + 0.0:.4f}" for v in r.position / scale)
         status = "unreachable" if step.unreachable else "reached"
         rows.append([str(k), str(step.index), target, actual, f"{r.error / scale:.3e}", status])
     return rows
