@@ -154,9 +154,17 @@ def run(args: argparse.Namespace) -> int:
         viz.show_scene(viewer, scene)
     live = viz.LiveProgress(viewer, scene) if viewer is not None and args.viz_live else None
 
+    show_progress = sys.stderr.isatty()  # progress for a person; errors stay one line in logs
+
     def progress(stage: str, info: dict) -> None:
-        if info.get("event") == "start":
+        if show_progress and info.get("event") == "start":
             print(f"[{stage}] ...", file=sys.stderr, flush=True)
+        if show_progress and info.get("event") == "blocked":
+            print(
+                f"[{stage}] the arm cannot follow edges {info['edges']}; ordering again",
+                file=sys.stderr,
+                flush=True,
+            )
         if live is not None and "order" in info:
             live.tour(info["order"])
         if live is not None and "configurations" in info:

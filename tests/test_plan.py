@@ -1,0 +1,144 @@
+"""`swarmplan plan` end to end on the paper scene (5 mm and 1 mm link margins), UR5 and Panda.
+
+Independent references: Pinocchio FK of every written configuration, the exact tour solver, the
+straight end-effector lines, and an analytic bound on how far the Table-1 arm can stay from a
+cylinder: the arm lies in the vertical plane through the base axis at the target's azimuth, so no
+link can be farther from a cylinder than (distance of its axis to that plane) − its radius − the
+link radius, whenever the plane passes the cylinder at a height below its top.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import SCENES
+from paper_data import PAPER_TOUR_LENGTH_MM
+
+from swarmplan.cli import main
+from swarmplan.robot import Robot
+from swarmplan.scene import load_scene
+
+LINK_RADIUS_MM = 10.0
+
+
+def _run(tmp_path_factory, name, *extra):
+    out = tmp_path_factory.mktemp(name)
+    code = main(["plan", str(SCENES / f"{name}.toml"), "--out", str(out), *extra])
+    return code, json.loads((out / "plan.json").read_text()), out
+
+
+@pytest.fixture(scope="module")
+def paper_5mm(tmp_path_factory):
+    return _run(tmp_path_factory, "paper")
+
+
+@pytest.fixture(scope="module")
+def paper_1mm(tmp_path_factory):
+    return _run(tmp_path_factory, "paper", "--link-margin", "1")
+
+
+def _check_targets_reached(plan, robot: Robot, scale: float):
+    for t in plan["targets"]:
+        q = np.deg2rad(t["q_deg"])
+        assert robot.within_limits(q)
+        error_mm = np.linalg.norm(robot.fk(q) / scale - np.array(t["position"])) * scale * 1e3
+        assert error_mm <= 1e-6, t
+
+
+def _check_motions(plan, robot: Robot, scale: float):
+    by_index = {t["index"]: np.deg2rad(t["q_deg"]) for t in plan["targets"]}
+    start = np.deg2rad(plan["start_deg"])
+    for m in plan["motions"]:
+        W = np.deg2rad(m["waypoints_deg"])
+        q_from = start if m["from"] == "start" else by_index[m["from"]]
+        assert np.allclose(W[0], q_from, atol=1e-9) and np.allclose(
+            W[-1], by_index[m["to"]], atol=1e-9
+        )
+        P = robot.fk_batch(W)
+        a, b = P[0], P[-1]
+        u = (b - a) / np.linalg.norm(b - a)
+        off = (P - a) - np.outer((P - a) @ u, u)
+        assert np.max(np.linalg.norm(off, axis=1)) < 1e-6  # on the straight segment [m]
+        assert np.all(np.diff((P - a) @ u) > -1e-9)  # and moving forward along it
+
+
+def _clearance_bound_mm(target_mm, center_mm, radius_mm):
+    azimuth = np.arctan2(target_mm[1], target_mm[0])
+    normal = np.array([-np.sin(azimuth), np.cos(azimuth)])
+    return abs(np.asarray(center_mm) @ normal) - radius_mm - LINK_RADIUS_MM
+
+
+def test_paper_plan_at_5mm_is_impossible_and_says_which_target(paper_5mm, capsys):
+    code, plan, out = paper_5mm
+    assert code == 1 and plan["ok"] is False
+    assert any("target 13" in p for p in plan["problems"])
+    assert any("target 11" in p for p in plan["problems"])
+    for name in ("joints.csv", "positions.csv", "order_convergence.png", "ik_convergence.png"):
+        assert (out / name).stat().st_size > 0
+
+
+def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
+    _, plan, _ = paper_5mm
+    by_index = {t["index"]: t for t in plan["targets"]}
+    # target 11 passes cylinder B (250, 100), target 13 cylinder A (150, 210); both are below the
+    # cylinders' tops and farther out than them, so the arm must pass beside them.
+    for index, center in ((11, (250, 100)), (13, (150, 210))):
+        bound = _clearance_bound_mm(by_index[index]["position"], center, 20.0)
+        assert bound < 5.0  # hence no plan can keep link_margin = 5 mm
+        assert by_index[index]["clearance"] <= bound + 1e-6
+        assert by_index[index]["clearance"] >= bound - 1.0  # and the planner gets close to it
+
+
+def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
+    code, plan, _ = paper_1mm
+    scene = load_scene(SCENES / "paper.toml")
+    assert code == 0 and plan["ok"] is True and plan["problems"] == []
+    assert plan["unit"] == "mm" and plan["link_margin"] == pytest.approx(1.0)
+    tour = plan["tour"]
+    assert sorted(tour["order"]) == list(range(15)) and tour["order"][0] == 0
+    assert tour["length"] == pytest.approx(tour["optimal_length"], rel=1e-12)
+    assert tour["segment_optimal_length"] == pytest.approx(1931.7726, abs=1e-3)
+    assert tour["segment_optimal_length"] <= tour["length"] < PAPER_TOUR_LENGTH_MM
+    # the written length is the length of the written order (independent sum)
+    pts = scene.targets[tour["order"] + [tour["order"][0]]] * 1e3
+    assert np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)) == pytest.approx(tour["length"])
+    assert all(m["clear"] and m["min_clearance"] >= 1.0 for m in plan["motions"])
+    assert len(plan["motions"]) == 16  # start → 15 targets → back to the first
+    _check_targets_reached(plan, scene.robot, scene.scale)
+    _check_motions(plan, scene.robot, scene.scale)
+    # far less joint movement than the paper's Table 2 (2100.8 deg in its order)
+    assert plan["total_movement_deg"] < 0.7 * 2100.8
+
+
+@pytest.mark.parametrize("name", ["ur5_cell", "panda_shelf"])
+def test_stock_arm_scenes_plan_end_to_end(name, tmp_path_factory):
+    code, plan, _ = _run(tmp_path_factory, name)
+    scene = load_scene(SCENES / f"{name}.toml")
+    assert code == 0 and plan["ok"], plan["problems"]
+    assert all(m["clear"] for m in plan["motions"])
+    _check_targets_reached(plan, scene.robot, scene.scale)
+    _check_motions(plan, scene.robot, scene.scale)
+
+
+def test_plan_bad_input_exits_2(tmp_path, capsys):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(
+        (SCENES / "paper.toml")
+        .read_text()
+        .replace("radius = 20", "radius = -20", 1)
+        .replace('"../robots/', f'"{SCENES.parent}/robots/')
+    )
+    assert main(["plan", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "obstacles[0].radius" in err
+
+
+def test_plan_target_inside_obstacle_exits_2(tmp_path, capsys):
+    text = (SCENES / "paper.toml").read_text().replace("[400, 0, 60]", "[150, 210, 100]")
+    bad = tmp_path / "inside.toml"
+    bad.write_text(text.replace('"../robots/', f'"{SCENES.parent}/robots/'))
+    assert main(["plan", str(bad), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "target 0" in err and "cylinder A" in err
