@@ -9,6 +9,7 @@ fixed seed. Measures
 - one-by-one: ``ArmChecker.config_clear(q)`` in a Python loop (collision + clearance + names);
 - batched: ``ArmChecker.configs_clear(Q)`` (parallel collisions on a GeometryPool plus one
   ``computeDistances`` per configuration);
+- batched, every pair: the same without the bounding-sphere pair skipping (the old path);
 - batched booleans only: ``configs_clear(Q, distances=False)``;
 - the same with ``convex_hulls=False`` (the robot's BVH meshes) on ``--mesh-n`` configurations,
   as the baseline of the hull figures (robots without meshes: identical geometry);
@@ -52,15 +53,38 @@ def best_rate(fn, n, repeat):
     return n / best
 
 
+def every_pair(checker):
+    """A copy of the checker's state that computes every link–obstacle pair (no bounds)."""
+
+    def run(Q):
+        bounds, checker._bounds = checker._bounds, None
+        try:
+            return checker.configs_clear(Q)
+        finally:
+            checker._bounds = bounds
+
+    return run
+
+
+def pairs_computed(checker, Q):
+    """Mean number of exact link–obstacle distances per configuration in a batch."""
+    if checker._bounds is None:
+        return float(len(checker._distance_model.collisionPairs))
+    lower = np.sort(checker._bounds.lower(Q), axis=1)
+    best = checker.configs_clear(Q).min_distance
+    return float(np.mean(np.sum(lower < best[:, None], axis=1)))
+
+
 def rates(checker, Q, single, repeat):
-    """Configs/s: one-by-one, batched, batched booleans, batches of 100."""
+    """Configs/s: one-by-one, batched, batched every pair, batched booleans, batches of 100."""
     nq = Q.shape[1]
     one = best_rate(lambda: [checker.config_clear(q) for q in single], len(single), repeat)
     batch = best_rate(lambda: checker.configs_clear(Q), len(Q), repeat)
+    full = best_rate(lambda: every_pair(checker)(Q), len(Q), repeat)
     bools = best_rate(lambda: checker.configs_clear(Q, distances=False), len(Q), repeat)
     swarm = Q[: (len(Q) // 100) * 100].reshape(-1, 100, nq)  # swarm-sized batches
     small = best_rate(lambda: [checker.configs_clear(S) for S in swarm], swarm.size // nq, 1)
-    return one, batch, bools, small
+    return one, batch, full, bools, small
 
 
 def main() -> None:
@@ -90,37 +114,50 @@ def main() -> None:
     )
 
     single = Q[: args.single]
-    one, batch, bools, small = rates(hulls, Q, single, args.repeat)
+    hull_rates = rates(hulls, Q, single, args.repeat)
     QM = Q[: args.mesh_n]
-    m_one, m_batch, m_bools, m_small = rates(meshes, QM, QM[: args.single], 1)
+    mesh_rates = rates(meshes, QM, QM[: args.single], 1)
 
     result = hulls.configs_clear(Q)
     ref = [hulls.config_clear(q) for q in single]
     agree = np.array_equal(result.clear[: len(single)], [c.clear for c in ref])
     err = np.max(np.abs(result.min_distance[: len(single)] - [c.min_distance for c in ref]))
+    full_err = np.max(np.abs(result.min_distance - every_pair(hulls)(Q).min_distance))
     mesh = meshes.configs_clear(QM)
-    excess = float(np.max(result.min_distance[: len(QM)] - mesh.min_distance))
+    sub = result.min_distance[: len(QM)]
+    separated = sub > 0
+    excess = float(np.max(sub[separated] - mesh.min_distance[separated], initial=-np.inf))
     unsafe = int(np.sum(result.clear[: len(QM)] & ~mesh.clear))
+    n_pairs = len(hulls._distance_model.collisionPairs)
     print(
-        f"clear: {result.clear.mean():.1%} of the configurations (meshes: {mesh.clear.mean():.1%})"
+        f"clear on the first {len(QM)}: hulls {result.clear[: len(QM)].mean():.1%}, "
+        f"meshes {mesh.clear.mean():.1%}; exact distances per batched configuration: "
+        f"hulls {pairs_computed(hulls, Q):.2f}, meshes {pairs_computed(meshes, QM):.2f} "
+        f"of {n_pairs} pairs"
     )
     print(
         "                                    hulls [configs/s]   meshes [configs/s]  hulls/meshes"
     )
-    for label, h, m in (
-        ("one-by-one config_clear", one, m_one),
-        ("batched configs_clear", batch, m_batch),
-        ("batched, booleans only", bools, m_bools),
-        ("batched in batches of 100", small, m_small),
-    ):
+    labels = (
+        "one-by-one config_clear",
+        "batched configs_clear",
+        "batched, every pair",
+        "batched, booleans only",
+        "batched in batches of 100",
+    )
+    one, m_one = hull_rates[0], mesh_rates[0]
+    for label, h, m in zip(labels, hull_rates, mesh_rates, strict=True):
         print(
             f"{label + ':':32s} {h:14,.0f} ({h / one:5.2f}x) "
             f"{m:14,.0f} ({m / m_one:5.2f}x) {h / m:8.2f}x"
         )
-    print(f"batched == one-by-one: clear {agree}, max clearance difference {err:.1e} m")
     print(
-        f"hulls vs meshes on {len(QM)} configurations: max(hull - mesh clearance) {excess:.1e} m, "
-        f"hull-clear but mesh-colliding {unsafe}"
+        f"batched == one-by-one: clear {agree}, max clearance difference {err:.1e} m "
+        f"(batched vs every pair: {full_err:.1e} m)"
+    )
+    print(
+        f"hulls vs meshes on {len(QM)} configurations: max(hull - mesh clearance) where "
+        f"separated {excess:.1e} m, hull-clear but mesh-colliding {unsafe}"
     )
 
     obstacles = build_obstacles(scene.obstacles, scene.path)

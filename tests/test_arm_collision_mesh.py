@@ -23,7 +23,8 @@ from swarmplan.robot import Robot
 from swarmplan.scene import load_scene
 
 SCENE_FILES = {"ur5": "ur5_cell.toml", "panda": "panda_shelf.toml"}
-N_RANDOM = 300  # mesh checks cost ~1-2 ms each
+N_RANDOM = 200  # mesh checks cost ~1-2 ms each
+N_NEAR = 100
 
 
 @pytest.fixture(scope="module", params=sorted(SCENE_FILES))
@@ -35,8 +36,13 @@ def cell(request):
     hulls = ArmChecker(scene.robot, obstacles, margin)
     meshes = ArmChecker(scene.robot, obstacles, margin, convex_hulls=False)
     robot = scene.robot
-    Q = np.random.default_rng(7).uniform(robot.lower, robot.upper, (N_RANDOM, robot.nq))
-    return scene, hulls, meshes, Q
+    rng = np.random.default_rng(7)
+    Q = rng.uniform(robot.lower, robot.upper, (N_RANDOM, robot.nq))
+    # plus configurations close to the obstacles, where the hull–mesh gap matters
+    pool = rng.uniform(robot.lower, robot.upper, (4000, robot.nq))
+    d = hulls.configs_clear(pool).min_distance
+    near = pool[(d > 0) & (d < 0.03)][:N_NEAR]
+    return scene, hulls, meshes, np.concatenate([Q, near])
 
 
 def mesh_objects(robot):
@@ -137,8 +143,8 @@ def test_hull_clearance_never_exceeds_mesh_clearance(cell):
     assert np.all(h.min_distance[separated] <= m.min_distance[separated] + 1e-9)
     assert np.all(h.min_distance[m.min_distance <= 0] <= 1e-6)  # penetrating meshes: hulls too
     # not vacuous: the sample has clear configurations close to the obstacles
-    near = (m.min_distance > 0) & (m.min_distance < 0.1)
-    assert near.sum() >= 10
+    near = (m.min_distance > 0) & (m.min_distance < 0.05)
+    assert near.sum() >= 30
     assert np.all(np.isfinite(h.min_distance))
 
 
@@ -235,8 +241,25 @@ def test_pair_bounds_are_lower_bounds_and_the_minimum_is_exact(source, tmp_path)
             local.computeLocalAABB()
             centre = dd.oMg[g].act(np.asarray(local.aabb_center))
             assert np.linalg.norm(centre - C[i, g]) < 1e-12
-    assert np.all(lower <= pair_distance + 1e-9)
+    separated = pair_distance > 0  # coal's penetration depths are not exact
+    assert np.all(lower[separated] <= pair_distance[separated] + 1e-9)
     assert np.mean(lower > 0) > 0.3  # the bounds are informative, not all -inf
     got = checker.configs_clear(Q).min_distance
     ref = pair_distance.min(axis=1)
     assert np.all(np.abs(got - ref) <= np.where(ref > 0, 2e-9, 2e-6))
+
+
+@pytest.mark.parametrize("name", ["paper.toml", "ur5_cell.toml", "panda_shelf.toml"])
+def test_skipping_pairs_gives_the_minimum_over_every_pair(name):
+    """Many configurations, penetrating ones included (a sphere link inside a cylinder once
+    came out of coal deeper than its bound: pairs with a non-positive bound are computed)."""
+    scene = load_scene(SCENES / name)
+    checker = ArmChecker.from_scene(scene)
+    robot = scene.robot
+    Q = np.random.default_rng(0).uniform(robot.lower, robot.upper, (12000, robot.nq))
+    got = checker.configs_clear(Q).min_distance
+    bounds, checker._bounds = checker._bounds, None
+    ref = checker.configs_clear(Q).min_distance
+    checker._bounds = bounds
+    assert bounds is not None and np.sum(ref < 0) > 100
+    np.testing.assert_array_equal(got, ref)

@@ -16,8 +16,8 @@ pair), the clearances from a second model that holds only the link–obstacle pa
 clearances, a numpy forward kinematics of the whole batch gives a lower bound on every pair's
 distance (the sphere around each link geometry against the exact signed distance of a box,
 cylinder or sphere obstacle); each configuration then computes exact distances in increasing
-bound and stops at the first bound not below the smallest distance found, so the minimum is
-the one over all pairs, usually after one or two GJK calls instead of all (``scripts/
+bound and stops at the first positive bound not below the smallest distance found, so the
+minimum is the one over all pairs, usually after one or two GJK calls instead of all (``scripts/
 bench_collision.py`` measures both against the one-by-one :meth:`ArmChecker.config_clear`,
 which computes every pair).
 
@@ -456,8 +456,11 @@ class ArmChecker:
         distance is a function of the placements alone (no GJK warm start).
 
         With :class:`_PairBounds`, each configuration's pairs are visited in increasing lower
-        bound and the visit stops at the first bound not below the smallest distance found:
-        every skipped pair is at least that far, so the minimum is the one over all pairs.
+        bound and the visit stops at the first positive bound not below the smallest distance
+        found: every skipped pair is separated by at least that much, so the minimum is the one
+        over all pairs. Pairs whose bound is not positive are always computed: coal's
+        penetration depths are not the exact minimal translations (a sphere in a cylinder can
+        come out deeper than it is), so a bound is only compared with GJK distances.
         """
         model, data = self._model, self._data
         dm, dd = self._distance_model, self._distance_data
@@ -476,7 +479,7 @@ class ArmChecker:
             update(model, data, dm, dd, q)
             best = inf
             for k, bound in zip(order[i].tolist(), lower[i].tolist(), strict=True):
-                if bound >= best:
+                if bound >= best and bound > 0:
                     break
                 d = distance(dm, dd, k).min_distance
                 if d < best:
