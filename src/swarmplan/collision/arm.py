@@ -65,6 +65,9 @@ def convex_hull(mesh: coal.BVHModelBase) -> coal.ConvexBase:
     return copy.convex
 
 
+BOUND_CHUNK = 8192
+"""Configurations whose pair bounds are computed at once (bounds the numpy buffers' memory)."""
+
 BOUND_SLACK = 1e-9
 """Subtracted from every bounding-sphere lower bound [m], so rounding never skips a pair."""
 
@@ -427,8 +430,9 @@ class ArmChecker:
 
         Args:
             Q: Configurations, shape (N, nq) [rad or m].
-            distances: Also compute each configuration's link–obstacle clearance (skip it
-                when only the booleans are needed: about twice as fast).
+            distances: Also compute each configuration's link–obstacle clearance (exact: the
+                minimum over every pair, computing only the pairs a bounding-sphere lower bound
+                cannot rule out; skip it when only the booleans are needed: ~1.5-2x faster).
         """
         Q = np.asarray(Q, dtype=float)
         if Q.ndim != 2 or Q.shape[1] != self.robot.nq:
@@ -470,21 +474,23 @@ class ArmChecker:
             for i, q in enumerate(Q):
                 out[i] = results[pin.computeDistances(model, data, dm, dd, q)].min_distance
             return out
-        lower = self._bounds.lower(Q)
-        order = np.argsort(lower, axis=1)
-        lower = np.take_along_axis(lower, order, axis=1)
         update, distance = pin.updateGeometryPlacements, pin.computeDistance
         inf = float("inf")
-        for i, q in enumerate(Q):
-            update(model, data, dm, dd, q)
-            best = inf
-            for k, bound in zip(order[i].tolist(), lower[i].tolist(), strict=True):
-                if bound >= best and bound > 0:
-                    break
-                d = distance(dm, dd, k).min_distance
-                if d < best:
-                    best = d
-            out[i] = best
+        for start in range(0, len(Q), BOUND_CHUNK):
+            chunk = Q[start : start + BOUND_CHUNK]
+            lower = self._bounds.lower(chunk)
+            order = np.argsort(lower, axis=1)
+            lower = np.take_along_axis(lower, order, axis=1)
+            for i, q in enumerate(chunk):
+                update(model, data, dm, dd, q)
+                best = inf
+                for k, bound in zip(order[i].tolist(), lower[i].tolist(), strict=True):
+                    if bound >= best and bound > 0:
+                        break
+                    d = distance(dm, dd, k).min_distance
+                    if d < best:
+                        best = d
+                out[start + i] = best
         return out
 
     def motion_clear(self, waypoints: np.ndarray):
