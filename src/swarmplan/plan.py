@@ -26,6 +26,7 @@ Decisions the paper leaves open (each switchable in the scene's ``[plan]`` / ``[
 
 from __future__ import annotations
 
+import itertools
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -288,25 +289,52 @@ def _motions(
     return tuple(_track(scene, checker, clearance, spacing, *leg) for leg in legs)
 
 
-def _screen_edges(scene, problem, sequence, target_check, checker, clearance, spacing):
-    """Edges whose straight segment the whole arm cannot follow between these configurations.
+def _screen_edges(
+    scene,
+    matrix_lengths,
+    blocked,
+    sequence,
+    target_check,
+    checker,
+    clearance,
+    spacing,
+    verified,
+    exact_ok,
+):
+    """Block, with one set of configurations, the edges that candidate tours would use.
 
-    Tracks every finite edge between the target configurations of one IK sequence (coarser
-    steps: the check itself samples densely), with the clearance push only when the plain
-    tracking collides. Only edges whose two end configurations are clear are judged.
+    Lazily: order the targets (the exact solver when it can run, it is fastest), track every edge
+    of that tour not yet judged between the configurations of ``sequence`` (coarser steps: the
+    check itself samples densely), block the ones the arm cannot follow, and order again until a
+    tour uses only edges judged clear. Only edges whose two end configurations are clear can be
+    judged; the others are left to the final check. Returns the new blocked edges.
     """
     q_at = {s.index: s.result.q for s in sequence.steps}
     clear_at = {s.index: bool(c) for s, c in zip(sequence.steps, target_check.clear, strict=True)}
-    bad = set()
-    n = problem.n
-    for i in range(n):
-        for j in range(i + 1, n):
-            if not np.isfinite(problem.lengths[i, j]) or not (clear_at[i] and clear_at[j]):
-                continue
+    new: set[tuple[int, int]] = set()
+    for _ in range(10 * len(q_at)):
+        problem = TourProblem(
+            _blocked(matrix_lengths, blocked | new), closed=scene.closed, first=scene.first
+        )
+        try:
+            tour = solve_exact(problem) if exact_ok else solve_order(problem, scene, 0)
+        except InfeasibleError:
+            break
+        order = [int(i) for i in tour.order]
+        legs = list(itertools.pairwise(order))
+        if scene.closed:
+            legs.append((order[-1], order[0]))
+        todo = [
+            (min(a, b), max(a, b))
+            for a, b in legs
+            if (min(a, b), max(a, b)) not in verified and clear_at[a] and clear_at[b]
+        ]
+        if not todo:
+            break
+        for i, j in todo:
             motion = _track(scene, checker, clearance, max(spacing, 5e-3), i, j, q_at[i], q_at[j])
-            if not motion.clear:
-                bad.add((i, j))
-    return bad
+            (verified.add if motion.clear else new.add)((i, j))
+    return new
 
 
 def _unit(scene: Scene, value_m: float) -> str:
@@ -383,6 +411,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
     rescue_cache: dict[int, list[np.ndarray]] = {}
     notes: list[str] = []
     previous_blocked: set[tuple[int, int]] = set()
+    verified_edges: set[tuple[int, int]] = set()  # edges the arm followed clear in screening
     for repair in range(settings.max_repairs + 1):
         problem = TourProblem(
             _blocked(matrix.lengths, arm_blocked),
@@ -421,18 +450,20 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
         }
         if not bad or not settings.repair_tour:
             break
-        if repair == 0:  # screen every other edge once, with this round's configurations
-            bad |= timed(
-                "screen_edges",
-                _screen_edges,
-                scene,
-                problem,
-                sequence,
-                target_check,
-                checker,
-                clearance,
-                settings.spacing,
-            )
+        bad |= timed(
+            "screen_edges",
+            _screen_edges,
+            scene,
+            matrix.lengths,
+            arm_blocked | bad,
+            sequence,
+            target_check,
+            checker,
+            clearance,
+            settings.spacing,
+            verified_edges,
+            exact_ok,
+        )
         previous_blocked = set(arm_blocked)
         arm_blocked |= bad
         report("repair", {"event": "blocked", "edges": sorted(bad)})
