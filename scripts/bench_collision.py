@@ -67,7 +67,11 @@ def every_pair(checker):
 
 
 def pairs_computed(checker, Q):
-    """Mean number of exact link–obstacle distances per configuration in a batch."""
+    """Lower estimate of the exact link–obstacle distances per configuration in a batch.
+
+    Counts the pairs whose bound is below the final minimum or not positive (all of them are
+    computed; a few more may be, before the running minimum reaches its final value).
+    """
     if checker._bounds is None:
         return float(len(checker._distance_model.collisionPairs))
     lower = np.sort(checker._bounds.lower(Q), axis=1)
@@ -131,7 +135,7 @@ def main() -> None:
     n_pairs = len(hulls._distance_model.collisionPairs)
     print(
         f"clear on the first {len(QM)}: hulls {result.clear[: len(QM)].mean():.1%}, "
-        f"meshes {mesh.clear.mean():.1%}; exact distances per batched configuration: "
+        f"meshes {mesh.clear.mean():.1%}; exact distances per batched configuration: ≥ "
         f"hulls {pairs_computed(hulls, Q):.2f}, meshes {pairs_computed(meshes, QM):.2f} "
         f"of {n_pairs} pairs"
     )
