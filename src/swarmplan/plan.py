@@ -143,7 +143,7 @@ def clearance_function(checker: ArmChecker) -> Callable[[np.ndarray], np.ndarray
     return clearance
 
 
-def _ik(scene: Scene, order: list[int], seed: int) -> SequenceResult:
+def _ik(scene: Scene, order: list[int], seed: int, report: Progress) -> SequenceResult:
     """Least-movement IK in ``order`` (no clearance term: :func:`_rescue` handles that)."""
     settings = scene.settings.get("ik")
     settings = settings if isinstance(settings, IKSettings) else IKSettings()
@@ -155,6 +155,7 @@ def _ik(scene: Scene, order: list[int], seed: int) -> SequenceResult:
         settings,
         indices=order,
         unit_scale=scene.scale,
+        swarm_progress=lambda k, X: report("ik", {"target": order[k], "configurations": X}),
     )
 
 
@@ -434,7 +435,16 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
         if repair == 0:
             segment_optimum = optimal
         order, sequence = timed(
-            "ik", _solve_targets, scene, tour, checker, clearance, settings, seed, rescue_cache
+            "ik",
+            _solve_targets,
+            scene,
+            tour,
+            checker,
+            clearance,
+            settings,
+            seed,
+            rescue_cache,
+            report,
         )
         Q = np.array([s.result.q for s in sequence.steps])
         target_check = checker.configs_clear(Q)
@@ -490,7 +500,9 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
     )
 
 
-def _solve_targets(scene, tour, checker, clearance, settings: PlanSettings, seed: int, cache):
+def _solve_targets(
+    scene, tour, checker, clearance, settings: PlanSettings, seed: int, cache, report: Progress
+):
     """IK for every target in tour order, in the direction with less movement; then rescue."""
     forward = [int(i) for i in tour.order]
     candidates = {"forward": forward}
@@ -498,7 +510,7 @@ def _solve_targets(scene, tour, checker, clearance, settings: PlanSettings, seed
         candidates["reversed"] = [forward[0], *forward[:0:-1]]
     wanted = settings.direction if settings.direction in candidates else None
     results = {
-        name: _ik(scene, order, seed)
+        name: _ik(scene, order, seed, report)
         for name, order in candidates.items()
         if wanted in (None, name)
     }

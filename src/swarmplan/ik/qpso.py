@@ -25,6 +25,7 @@ Decisions, all switchable in :class:`QPSOSettings`:
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -148,7 +149,10 @@ def make_result(
 
 
 def solve_qpso(
-    problem: IKProblem, settings: QPSOSettings | None = None, rng: np.random.Generator | int = 0
+    problem: IKProblem,
+    settings: QPSOSettings | None = None,
+    rng: np.random.Generator | int = 0,
+    swarm_progress: Callable[[int, np.ndarray], None] | None = None,
 ) -> IKResult:
     """Solve one IK problem with QPSO and refine the answer.
 
@@ -156,6 +160,8 @@ def solve_qpso(
         problem: The problem.
         settings: QPSO settings (default: :meth:`QPSOSettings.paper`).
         rng: A generator or a seed.
+        swarm_progress: Optional ``swarm_progress(iteration, X)`` with the swarm's
+            configurations ``X`` (N, nq) after each iteration (for live viewers; never feeds back).
 
     Returns:
         The frozen result; ``history`` holds the best Eq. 5 cost after each iteration.
@@ -196,6 +202,8 @@ def solve_qpso(
         moved = float(np.max(np.abs(pbest[g] - gbest)))
         gbest = pbest[g].copy()
         history.append(float(pbest_cost[g]))
+        if swarm_progress is not None:
+            swarm_progress(it, X)
         stall = stall + 1 if moved < settings.resolution else 0
         if stall >= settings.patience:
             break

@@ -85,12 +85,16 @@ def solve(
     problem: IKProblem,
     settings: IKSettings | QPSOSettings | PSOSettings | DLSSettings,
     rng: np.random.Generator | int = 0,
+    swarm_progress: Callable[[int, np.ndarray], None] | None = None,
 ) -> IKResult:
-    """Solve one problem with the solver that ``settings`` selects."""
+    """Solve one problem with the solver that ``settings`` selects.
+
+    ``swarm_progress(iteration, X)`` receives QPSO's swarm after each iteration (viewers only).
+    """
     if isinstance(settings, IKSettings):
         settings = settings.solver_settings()
     if isinstance(settings, QPSOSettings):
-        return solve_qpso(problem, settings, rng)
+        return solve_qpso(problem, settings, rng, swarm_progress)
     if isinstance(settings, PSOSettings):
         return solve_pso(problem, settings, rng)
     return solve_dls(problem, settings, rng)
@@ -107,6 +111,7 @@ def solve_sequence(
     clearance: ClearanceFn | None = None,
     clearance_margin: float = 0.0,
     progress: Callable[[int, IKResult], None] | None = None,
+    swarm_progress: Callable[[int, np.ndarray], None] | None = None,
 ) -> SequenceResult:
     """Solve every target in order, each from the previous solution.
 
@@ -120,6 +125,8 @@ def solve_sequence(
         clearance: Optional whole-arm clearance callable ``Q (N, nq) -> (N,)`` [m].
         clearance_margin: Clearance the arm should keep [m].
         progress: Called after each target with its position in the sequence and result.
+        swarm_progress: Called with ``(k, X)``: target ``k``'s QPSO swarm (N, nq) after each
+            iteration, for live viewers.
 
     Returns:
         The sequence result; unreachable targets are listed, never counted as reached.
@@ -165,7 +172,8 @@ def solve_sequence(
             clearance=clearance,
             clearance_margin=clearance_margin,
         )
-        result = solve(problem, solver_settings, settings.seed + k)
+        on_swarm = None if swarm_progress is None else (lambda _, X, k=k: swarm_progress(k, X))
+        result = solve(problem, solver_settings, settings.seed + k, on_swarm)
         movement = float(np.rad2deg(np.abs(result.q - current)[revolute].sum()))
         step = SequenceStep(i, current.copy(), result, movement, not result.reached)
         steps.append(step)
