@@ -107,7 +107,7 @@ def show_obstacles(viewer: Viewer, scene: Scene, rgb: Sequence[float] = OBSTACLE
     viewer[f"{ROOT}/obstacles"].delete()
     material = mg.MeshPhongMaterial(color=rgb_to_int(rgb))
     for i, obstacle in enumerate(scene.obstacles):
-        shape = obstacle_geometry(obstacle)
+        shape = obstacle_geometry(obstacle, i)
         node = viewer[f"{ROOT}/obstacles/{i}_{node_name(obstacle.name)}"]
         node.set_object(shape.geometry, material)
         node.set_transform(shape.transform)

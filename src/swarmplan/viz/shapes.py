@@ -10,10 +10,9 @@ from dataclasses import dataclass
 
 import meshcat.geometry as mg
 import numpy as np
-import pinocchio as pin
 
-from swarmplan.errors import SceneError
 from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Obstacle, Sphere
+from swarmplan.obstacles import load_mesh, obstacle_transform
 
 _Y_TO_Z = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 """Rotation taking three.js' cylinder axis (local y) to world z: R e_y = e_z."""
@@ -32,44 +31,34 @@ class ShapeGeometry:
     transform: np.ndarray
 
 
-def _pose(rotation: np.ndarray, translation: np.ndarray) -> np.ndarray:
-    T = np.eye(4)
-    T[:3, :3] = rotation
-    T[:3, 3] = translation
-    return T
-
-
-def _rpy(rpy: np.ndarray) -> np.ndarray:
-    """Roll-pitch-yaw [rad] → rotation matrix, R = Rz(yaw) Ry(pitch) Rx(roll) (URDF's rule)."""
-    return pin.rpy.rpyToMatrix(*map(float, rpy))
-
-
-def obstacle_geometry(obstacle: Obstacle) -> ShapeGeometry:
+def obstacle_geometry(obstacle: Obstacle, index: int = 0) -> ShapeGeometry:
     """The meshcat geometry and world pose of one obstacle.
+
+    The pose and the mesh come from :mod:`swarmplan.obstacles`, the one place that builds the
+    obstacles the collision checks use, so the viewer draws them exactly where they are checked.
+
+    Args:
+        obstacle: The scene shape.
+        index: Its index in the scene (named in a bad mesh file's error).
 
     Raises:
         SceneError: If a mesh file cannot be read.
     """
+    T = obstacle_transform(obstacle)
     if isinstance(obstacle, Cylinder):
         height = float(obstacle.z_max - obstacle.z_min)
-        center = [*np.asarray(obstacle.center, float)[:2], 0.5 * (obstacle.z_min + obstacle.z_max)]
-        return ShapeGeometry(mg.Cylinder(height, float(obstacle.radius)), _pose(_Y_TO_Z, center))
+        turn = np.eye(4)
+        turn[:3, :3] = _Y_TO_Z
+        return ShapeGeometry(mg.Cylinder(height, float(obstacle.radius)), T @ turn)
     if isinstance(obstacle, Box):
-        size = [float(v) for v in obstacle.size]
-        return ShapeGeometry(mg.Box(size), _pose(_rpy(obstacle.rpy), obstacle.center))
+        return ShapeGeometry(mg.Box([float(v) for v in obstacle.size]), T)
     if isinstance(obstacle, Sphere):
-        return ShapeGeometry(mg.Sphere(float(obstacle.radius)), _pose(np.eye(3), obstacle.center))
+        return ShapeGeometry(mg.Sphere(float(obstacle.radius)), T)
     if isinstance(obstacle, Mesh):
-        import trimesh
-
-        try:
-            mesh = trimesh.load(str(obstacle.file), force="mesh")
-        except Exception as exc:  # trimesh raises many kinds
-            raise SceneError(f"cannot read mesh: {exc}", file=str(obstacle.file)) from None
-        vertices = np.asarray(mesh.vertices, dtype=float) * obstacle.scale
+        mesh = load_mesh(obstacle, index)
+        vertices = np.asarray(mesh.vertices, dtype=float)
         faces = np.asarray(mesh.faces, dtype=np.uint32)
-        geometry = mg.TriangularMeshGeometry(vertices, faces)
-        return ShapeGeometry(geometry, _pose(_rpy(obstacle.rpy), obstacle.position))
+        return ShapeGeometry(mg.TriangularMeshGeometry(vertices, faces), T)
     raise TypeError(f"not an obstacle shape: {type(obstacle).__name__}")
 
 
