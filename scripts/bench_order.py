@@ -20,6 +20,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -216,7 +217,7 @@ def variants(runs: int, iterations: int, workers: int) -> None:
 
 def _long_run(args):
     name, seed = args
-    s = MacoSettings.preset("tuned", iterations=1000, patience=None)
+    s = replace(MacoSettings.preset("tuned"), iterations=1000, patience=None)
     return solve_maco(PROBLEMS[name], s, seed=seed).length
 
 

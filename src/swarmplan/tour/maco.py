@@ -40,7 +40,9 @@ cancels), τ0 = Q / L_nn for the paper rule and 1 / (n · L_nn) for ACS with loc
 L_nn is the nearest-neighbour tour length (or n · mean feasible pair length when that tour is
 blocked); τ never drops below τ0 · 1e-100 (guards against underflow when ρ → 1). The ACS local
 update τ ← (1 − ξ) τ + ξ τ0 is applied once per step to the edges the ants just took (an edge
-taken by several ants in the same step is updated once).
+taken by several ants in the same step is updated once); it acts on this iteration's working
+copy of the pheromone, so it spreads the ants of one iteration while the pool itself changes
+only through the global update.
 """
 
 from __future__ import annotations
@@ -159,6 +161,9 @@ class MacoSettings:
         iterations, stopping after 100 without improvement, one group. Measured on the paper
         scene and two harder ones (docs/ordering.md): every run of 100 reached the best known
         tour, within 50 iterations.
+
+        Overrides that are ``None`` keep the preset's value (use :func:`dataclasses.replace` to
+        set a field to ``None``).
         """
         if name == "paper":
             base = cls()

@@ -75,7 +75,7 @@ class TourProblem:
     @classmethod
     def from_scene(cls, scene: Scene) -> TourProblem:
         """Build the problem of a scene from the collision checker's distance matrix."""
-        from swarmplan.collision.distance_matrix import distance_matrix
+        from swarmplan.collision import distance_matrix
 
         matrix = distance_matrix(scene)
         return cls(
