@@ -160,6 +160,7 @@ def test_run_study_cancels_pending_runs_on_interrupt(paper_problem):
         (["--groups", "0"], "--groups"),
         (["--runs", "0"], "--runs"),
         (["--workers", "0"], "--workers"),
+        (["--seed", "-1"], "--seed"),
     ],
 )
 def test_bad_study_options(tmp_path, capsys, flags, words):

@@ -131,6 +131,8 @@ def run(args: argparse.Namespace) -> int:
     groups = _parse_groups(args.groups)
     if args.runs < 1:
         raise InputError(f"expected at least 1 run, got {args.runs}", field="--runs")
+    if args.seed < 0:
+        raise InputError(f"expected a non-negative integer, got {args.seed}", field="--seed")
     for name in ("iterations", "ants"):
         value = getattr(args, name)
         if value is not None and value < 1:
