@@ -122,10 +122,9 @@ class Plan:
 
 def solve_order(problem: TourProblem, scene: Scene, seed: int) -> TourResult:
     """Order the targets with the scene's ``[order]`` solver (tuned MACO by default)."""
-    from swarmplan.tour.settings import OrderSettings, run_order
+    from swarmplan.tour.settings import run_order, scene_order_settings
 
-    settings = scene.settings.get("order")
-    settings = settings if isinstance(settings, OrderSettings) else OrderSettings()
+    settings = scene_order_settings(scene)
     return run_order(problem, replace(settings, seed=settings.seed + seed))
 
 

@@ -86,25 +86,10 @@ def tour_order(scene: Scene) -> list[int]:
     The tour starts at the scene's ``first`` target and, when closed, runs in the tour solver's
     reported direction; each target is visited once (the return to the first is not re-solved).
     """
-    try:
-        from swarmplan.tour import TourProblem, solve_exact, solve_maco, solve_two_opt
-        from swarmplan.tour.settings import OrderSettings
-    except ImportError as exc:
-        raise InputError(
-            f"'tour' needs the tour ordering (swarmplan.tour), which cannot be imported: {exc}; "
-            "use 'file' or list the indices",
-            field="--order",
-        ) from None
-    settings = scene.settings.get("order")
-    if not isinstance(settings, OrderSettings):
-        settings = OrderSettings()
-    problem = TourProblem.from_scene(scene)
-    if settings.solver == "exact":
-        result = solve_exact(problem)
-    elif settings.solver == "two-opt":
-        result = solve_two_opt(problem)
-    else:
-        result = solve_maco(problem, settings.maco(), seed=settings.seed)
+    from swarmplan.tour import TourProblem
+    from swarmplan.tour.settings import run_order, scene_order_settings
+
+    result = run_order(TourProblem.from_scene(scene), scene_order_settings(scene))
     order = [int(i) for i in result.order]
     if len(order) > 1 and order[0] == order[-1]:
         order = order[:-1]

@@ -8,16 +8,13 @@ import numpy as np
 
 from swarmplan.commands.common import format_table, print_json
 from swarmplan.errors import InputError
-from swarmplan.scene import Scene, load_scene
+from swarmplan.scene import load_scene
 from swarmplan.tour import (
     TourProblem,
-    TourResult,
     solve_exact,
-    solve_maco,
-    solve_two_opt,
 )
 from swarmplan.tour.maco import PRESETS
-from swarmplan.tour.settings import SOLVERS, OrderSettings
+from swarmplan.tour.settings import SOLVERS, run_order, scene_order_settings
 
 EXACT_AUTO_MAX = 16
 """Up to this many targets the exact optimum is also computed, to report the optimality gap."""
@@ -44,21 +41,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def scene_order_settings(scene: Scene) -> OrderSettings:
-    """The scene's ``[order]`` settings (defaults when the section is absent)."""
-    settings = scene.settings.get("order")
-    return settings if isinstance(settings, OrderSettings) else OrderSettings()
-
-
-def solve(problem: TourProblem, settings: OrderSettings) -> TourResult:
-    """Run the solver the settings name."""
-    if settings.solver == "exact":
-        return solve_exact(problem)
-    if settings.solver == "two-opt":
-        return solve_two_opt(problem)
-    return solve_maco(problem, settings.maco(), seed=settings.seed)
-
-
 def run(args: argparse.Namespace) -> int:
     """Solve and print the tour."""
     for name in ("groups", "ants", "iterations"):
@@ -77,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
     )
     problem = TourProblem.from_scene(scene)
-    result = solve(problem, settings)
+    result = run_order(problem, settings)
     optimal = result.length if result.optimal else None
     if optimal is None and problem.n <= EXACT_AUTO_MAX:
         optimal = solve_exact(problem).length

@@ -81,6 +81,12 @@ def parse(fields: Fields, scale: float) -> OrderSettings:
     return settings
 
 
+def scene_order_settings(scene) -> OrderSettings:
+    """A scene's ``[order]`` settings (the defaults when the section is absent)."""
+    settings = scene.settings.get("order")
+    return settings if isinstance(settings, OrderSettings) else OrderSettings()
+
+
 def run_order(problem: TourProblem, settings: OrderSettings) -> TourResult:
     """Solve ``problem`` with the solver ``settings`` selects (MACO with its seed by default)."""
     from swarmplan.tour.exact import solve_exact
