@@ -120,12 +120,20 @@ class Plan:
         return list(self.order) != [int(i) for i in self.tour.order]
 
 
-def solve_order(problem: TourProblem, scene: Scene, seed: int) -> TourResult:
+def solve_order(
+    problem: TourProblem, scene: Scene, seed: int, report: Progress | None = None
+) -> TourResult:
     """Order the targets with the scene's ``[order]`` solver (tuned MACO by default)."""
     from swarmplan.tour.settings import run_order, scene_order_settings
 
     settings = scene_order_settings(scene)
-    return run_order(problem, replace(settings, seed=settings.seed + seed))
+    on_improve = None
+    if report is not None:
+
+        def on_improve(iteration: int, order: np.ndarray, length: float) -> None:
+            report("order", {"iteration": iteration, "order": [int(i) for i in order]})
+
+    return run_order(problem, replace(settings, seed=settings.seed + seed), on_improve)
 
 
 def clearance_function(checker: ArmChecker) -> Callable[[np.ndarray], np.ndarray]:
@@ -420,7 +428,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
             points=scene.targets,
         )
         try:
-            tour = timed("order", solve_order, problem, scene, seed)
+            tour = timed("order", solve_order, problem, scene, seed, report)
         except InfeasibleError as exc:
             if repair == 0:
                 raise

@@ -48,6 +48,7 @@ only through the global update.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, replace
 from typing import Literal
 
@@ -217,6 +218,7 @@ def solve_maco(
     settings: MacoSettings | None = None,
     seed: int | None = 0,
     progress: object = None,
+    on_improve: Callable[[int, np.ndarray, float], None] | None = None,
 ) -> TourResult:
     """Run ACS/MACO and return the best tour found.
 
@@ -225,6 +227,8 @@ def solve_maco(
         settings: Parameters (default: the ``paper`` preset with one group).
         seed: Seed of ``np.random.default_rng``; the run is reproducible from it.
         progress: Optional callable ``progress(iteration, best_length_m)`` called every iteration.
+        on_improve: Optional ``on_improve(iteration, order, length_m)`` called whenever the best
+            tour improves (for live viewers; it never feeds back).
 
     Returns:
         The best tour, its length [m], the best-so-far history per iteration and the iteration
@@ -290,6 +294,8 @@ def solve_maco(
         ):
             best_length = float(elite_lengths[k_best])
             best_order = elite_orders[k_best].copy()
+            if on_improve is not None and np.isfinite(best_length):
+                on_improve(it + 1, problem.canonical(best_order), best_length)
             best_iteration = it + 1
         history[it] = best_length
 

@@ -87,8 +87,11 @@ def scene_order_settings(scene) -> OrderSettings:
     return settings if isinstance(settings, OrderSettings) else OrderSettings()
 
 
-def run_order(problem: TourProblem, settings: OrderSettings) -> TourResult:
-    """Solve ``problem`` with the solver ``settings`` selects (MACO with its seed by default)."""
+def run_order(problem: TourProblem, settings: OrderSettings, on_improve=None) -> TourResult:
+    """Solve ``problem`` with the solver ``settings`` selects (MACO with its seed by default).
+
+    ``on_improve(iteration, order, length_m)`` is passed to MACO (live viewers).
+    """
     from swarmplan.tour.exact import solve_exact
     from swarmplan.tour.local_search import solve_two_opt
     from swarmplan.tour.maco import solve_maco
@@ -97,4 +100,4 @@ def run_order(problem: TourProblem, settings: OrderSettings) -> TourResult:
         return solve_exact(problem)
     if settings.solver == "two-opt":
         return solve_two_opt(problem)
-    return solve_maco(problem, settings.maco(), seed=settings.seed)
+    return solve_maco(problem, settings.maco(), seed=settings.seed, on_improve=on_improve)
