@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swarmplan.ik.problem import IKProblem
-from swarmplan.ik.qpso import finish, initial_swarm, swarm_best_first
+from swarmplan.ik.qpso import finish, initial_swarm, swarm_best_first, update_bests
 from swarmplan.ik.refine import RefineSettings
 from swarmplan.ik.result import IKResult
 
@@ -102,13 +102,8 @@ def solve_pso(
         V[out] = 0.0
         cost, _ = problem.evaluate(X)
         evaluations += n
-        better = cost < pbest_cost
-        pbest[better] = X[better]
-        pbest_cost[better] = cost[better]
-        g = int(np.argmin(pbest_cost))
-        moved = float(np.max(np.abs(pbest[g] - gbest)))
-        gbest = pbest[g].copy()
-        history.append(float(pbest_cost[g]))
+        gbest, best_cost, moved = update_bests(X, cost, pbest, pbest_cost, gbest)
+        history.append(best_cost)
         stall = stall + 1 if moved < settings.resolution else 0
         if stall >= settings.patience:
             break

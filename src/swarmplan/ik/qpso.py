@@ -83,6 +83,23 @@ def swarm_best_first(pbest: np.ndarray, pbest_cost: np.ndarray) -> np.ndarray:
     return pbest[np.argsort(pbest_cost, kind="stable")]
 
 
+def update_bests(
+    X: np.ndarray, cost: np.ndarray, pbest: np.ndarray, pbest_cost: np.ndarray, gbest: np.ndarray
+) -> tuple[np.ndarray, float, float]:
+    """Fold a swarm's new positions into the personal bests (in place).
+
+    Returns:
+        The new global best configuration, its cost, and how far it moved from ``gbest``
+        (largest joint change [rad or m]: the stop test compares it with the encoder resolution).
+    """
+    better = cost < pbest_cost
+    pbest[better] = X[better]
+    pbest_cost[better] = cost[better]
+    g = int(np.argmin(pbest_cost))
+    moved = float(np.max(np.abs(pbest[g] - gbest)))
+    return pbest[g].copy(), float(pbest_cost[g]), moved
+
+
 def initial_swarm(problem: IKProblem, n: int, rng: np.random.Generator, include_previous: bool):
     """``n`` particles uniform inside the limits, the first at the previous configuration."""
     X = problem.sample(rng, n)
@@ -195,13 +212,8 @@ def solve_qpso(
         X = problem.keep_inside(X, settings.bounds)
         cost, _ = problem.evaluate(X)
         evaluations += n
-        better = cost < pbest_cost
-        pbest[better] = X[better]
-        pbest_cost[better] = cost[better]
-        g = int(np.argmin(pbest_cost))
-        moved = float(np.max(np.abs(pbest[g] - gbest)))
-        gbest = pbest[g].copy()
-        history.append(float(pbest_cost[g]))
+        gbest, best_cost, moved = update_bests(X, cost, pbest, pbest_cost, gbest)
+        history.append(best_cost)
         if swarm_progress is not None:
             swarm_progress(it, X)
         stall = stall + 1 if moved < settings.resolution else 0
