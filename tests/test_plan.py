@@ -25,6 +25,7 @@ LINK_RADIUS_MM = 10.0
 
 def _run(tmp_path_factory, name, *extra):
     out = tmp_path_factory.mktemp(name)
+    extra = [str(out / e[len("OUT/") :]) if e.startswith("OUT/") else e for e in extra]
     code = main(["plan", str(SCENES / f"{name}.toml"), "--out", str(out), *extra])
     return code, json.loads((out / "plan.json").read_text()), out
 
@@ -36,7 +37,7 @@ def paper_5mm(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def paper_1mm(tmp_path_factory):
-    return _run(tmp_path_factory, "paper", "--link-margin", "1")
+    return _run(tmp_path_factory, "paper", "--link-margin", "1", "--html", "OUT/plan.html")
 
 
 def _check_targets_reached(plan, robot: Robot, scale: float):
@@ -89,6 +90,12 @@ def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
         assert bound < 5.0  # hence no plan can keep link_margin = 5 mm
         assert by_index[index]["clearance"] <= bound + 1e-6
         assert by_index[index]["clearance"] >= bound - 1.0  # and the planner gets close to it
+
+
+def test_plan_html_page_holds_the_scene_and_animation(paper_1mm):
+    _, _, out = paper_1mm
+    page = (out / "plan.html").read_text()
+    assert "<html" in page and "meshcat" in page.lower() and len(page) > 100_000
 
 
 def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
