@@ -349,7 +349,7 @@ def _unit(scene: Scene, value_m: float) -> str:
     return f"{value_m / scene.scale:.4g} {scene.units}"
 
 
-def _problems(scene: Scene, plan_parts: dict) -> tuple[str, ...]:
+def _problems(scene: Scene, plan_parts: dict, checker: ArmChecker) -> tuple[str, ...]:
     sequence: SequenceResult = plan_parts["sequence"]
     out = []
     for step in sequence.steps:
@@ -361,10 +361,16 @@ def _problems(scene: Scene, plan_parts: dict) -> tuple[str, ...]:
         zip(plan_parts["target_clear"], plan_parts["target_clearance"], strict=True)
     ):
         if not clear and not sequence.steps[k].unreachable:
-            margin = _unit(scene, scene.settings["collision"].link_margin)
+            margin = _unit(scene, checker.link_margin)
+            check = checker.config_clear(sequence.steps[k].result.q)
+            pair = f"{check.link} vs {check.obstacle}"
+            if check.self_collision or check.min_distance >= checker.link_margin:
+                what = f"the arm collides with itself ({pair})"
+            else:
+                what = f"the clearest configuration found keeps {_unit(scene, d)} ({pair})"
             out.append(
-                f"target {sequence.steps[k].index}: its configuration keeps only {_unit(scene, d)} "
-                f"from the obstacles (link_margin {margin})"
+                f"target {sequence.steps[k].index}: {what}, less than link_margin {margin}; "
+                "lower [collision] link_margin (or --link-margin) or move the target"
             )
     for m in plan_parts["motions"]:
         if not m.clear:
@@ -490,6 +496,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
         "target_clearance": target_check.min_distance,
         "motions": motions,
     }
+    problems = _problems(scene, parts, checker)
     return Plan(
         scene=scene,
         tour=tour,
@@ -503,7 +510,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
         motions=motions,
         seed=seed,
         timings=timings,
-        problems=_problems(scene, parts) + (tuple(notes) if _problems(scene, parts) else ()),
+        problems=problems + (tuple(notes) if problems else ()),
     )
 
 
