@@ -6,14 +6,13 @@ Every problem is reported as one :class:`~swarmplan.errors.SceneError` line nami
 the field. See ``scenes/paper.toml`` for a complete example and the README for the schema.
 
 Solver sections (``[collision]``, ``[order]``, ``[ik]``, ``[plan]``) are parsed by the module that
-owns them (:data:`SECTION_PARSERS`); each returns a frozen settings object kept in
-:attr:`Scene.settings`.
+owns them (:data:`SECTION_PARSERS`, imported when a scene loads); each returns a frozen settings
+object kept in :attr:`Scene.settings`, with its defaults when the section is absent.
 """
 
 from __future__ import annotations
 
 import importlib
-import importlib.util
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -180,14 +179,7 @@ def _obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
 
 
 def _parse_section(name: str, fields: Fields, scale: float) -> Any:
-    module_name = SECTION_PARSERS[name]
-    if importlib.util.find_spec(module_name.rsplit(".", 1)[0]) is None or (
-        importlib.util.find_spec(module_name) is None
-    ):
-        fields._read.update(fields.table)  # section owner not built yet: keep it raw
-        return dict(fields.table)
-    module = importlib.import_module(module_name)
-    return module.parse(fields, scale)
+    return importlib.import_module(SECTION_PARSERS[name]).parse(fields, scale)
 
 
 def load_scene(path: str | Path) -> Scene:
