@@ -89,7 +89,7 @@ def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
         bound = _clearance_bound_mm(by_index[index]["position"], center, 20.0)
         assert bound < 5.0  # hence no plan can keep link_margin = 5 mm
         assert by_index[index]["clearance"] <= bound + 1e-6
-        assert by_index[index]["clearance"] >= bound - 1.0  # and the planner gets close to it
+        assert by_index[index]["clearance"] >= bound - 0.01  # and the planner reaches it
 
 
 def test_plan_html_page_holds_the_scene_and_animation(paper_1mm):
