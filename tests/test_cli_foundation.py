@@ -116,3 +116,19 @@ def test_help_lists_commands(capsys):
     out = capsys.readouterr().out
     for command in ("urdf", "check", "fk"):
         assert command in out
+
+
+def test_unwritable_output_is_one_line_exit_2(tmp_path, capsys):
+    target = tmp_path / "file"
+    target.write_text("not a folder")
+    assert main(["urdf", str(ROBOTS / "table1_arm.toml"), "-o", str(target / "arm.urdf")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "arm.urdf" in err
+    assert main(["plan", str(SCENES / "paper.toml"), "--out", str(target / "out")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--out" in err
+
+
+def test_negative_seed_is_bad_input(capsys):
+    assert main(["plan", str(SCENES / "paper.toml"), "--seed", "-1"]) == 2
+    assert "--seed" in capsys.readouterr().err

@@ -134,7 +134,18 @@ def run(args: argparse.Namespace) -> int:
     from swarmplan.plan_report import write_plan
     from swarmplan.scene import load_scene
 
+    if args.seed < 0:
+        raise InputError(f"expected a seed >= 0, got {args.seed}", field="--seed")
     scene = load_scene(args.scene)
+    out = Path(args.out) if args.out else Path("out") / scene.name
+    try:  # fail before the work, not after it
+        out.mkdir(parents=True, exist_ok=True)
+        (out / ".write_test").touch()
+        (out / ".write_test").unlink()
+    except OSError as exc:
+        raise InputError(
+            f"cannot write the output folder {out}: {exc.strerror}", field="--out"
+        ) from None
     if args.link_margin is not None:
         if not args.link_margin >= 0:
             raise InputError(
@@ -144,7 +155,6 @@ def run(args: argparse.Namespace) -> int:
         settings = dict(scene.settings)
         settings["collision"] = replace(collision, link_margin=args.link_margin * scene.scale)
         scene = replace(scene, settings=settings)
-    out = Path(args.out) if args.out else Path("out") / scene.name
     viewer = None
     if args.viz or args.viz_live or args.zmq_url:
         from swarmplan import viz
