@@ -149,3 +149,14 @@ def test_plan_target_inside_obstacle_exits_2(tmp_path, capsys):
     assert main(["plan", str(bad), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "target 0" in err and "cylinder A" in err
+
+
+def test_plan_unreachable_target_exits_1_naming_it(tmp_path, capsys):
+    text = (SCENES / "paper.toml").read_text().replace("[400, 0, 60]", "[900, 0, 60]")
+    scene = tmp_path / "far.toml"
+    scene.write_text(text.replace('"../robots/', f'"{SCENES.parent}/robots/'))
+    assert main(["plan", str(scene), "--out", str(tmp_path / "o")]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "target 0 is unreachable (residual 470 mm)" in err
+    plan = json.loads((tmp_path / "o" / "plan.json").read_text())
+    assert plan["ok"] is False and plan["targets"][0]["unreachable"] is True
