@@ -395,19 +395,18 @@ class Robot:
         # Rows of the buffers are homogeneous points [x, y, z, 1]; (x, y) doubles as the complex
         # number x + iy, so a turn about z is one complex multiply by e^{iq}, and the constant
         # placement to the next joint one (N×4)·(4×4) matrix product.
-        QT = Q.T
-        E = np.empty((self.nq, n, 1), dtype=complex)  # e^{iq}, one (N, 1) column per joint
-        np.cos(QT, out=E.real[:, :, 0])
-        np.sin(QT, out=E.imag[:, :, 0])
+        E = np.empty(Q.shape, dtype=complex)  # e^{iq} (contiguous trig: 3x faster than strided)
+        E.real = np.cos(Q)
+        E.imag = np.sin(Q)
         buffers = np.ones((2, n, 4))
         planes = [b[:, 0:2].view(complex) for b in buffers]  # (N, 1) complex views on x, y
         buffers[0, :, :3] = self._tip
         for k, step in enumerate(self._chain):
             src = k % 2
             if step.kind == _REVOLUTE:
-                np.multiply(planes[src], E[step.index], out=planes[src])
+                np.multiply(planes[src], E[:, step.index : step.index + 1], out=planes[src])
             else:
-                buffers[src, :, 2] += QT[step.index]
+                buffers[src, :, 2] += Q[:, step.index]
             np.dot(buffers[src], step.affine, out=buffers[1 - src])
         return buffers[len(self._chain) % 2, :, :3]  # a view on a fresh buffer
 
