@@ -12,18 +12,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--enable-unsafe-swiftshader",
-    "--use-gl=swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-quic",
-]
 READY = """() => typeof viewer !== 'undefined' && viewer.animator
     && viewer.animator.actions.length > 0"""
 SCRUB = """(t) => { viewer.animator.pause(); viewer.animator.seek(t); viewer.set_dirty();
@@ -39,8 +27,10 @@ def main() -> None:
     args = parser.parse_args()
     from playwright.sync_api import sync_playwright
 
+    from swarmplan.viz.browser import CHROMIUM, CHROMIUM_ARGS
+
     with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         page = browser.new_page(viewport={"width": 1000, "height": 700})
         page.goto(Path(args.page).resolve().as_uri(), wait_until="load", timeout=60_000)
         page.wait_for_function(READY, timeout=60_000)

@@ -29,26 +29,16 @@ import numpy as np
 import pytest
 from test_viz_plan import write_fixture_plan
 
+from swarmplan.viz.browser import CHROMIUM as DEBIAN_CHROMIUM
+from swarmplan.viz.browser import CHROMIUM_ARGS
 from swarmplan.viz.colors import OBSTACLE_RGB, ROBOT_RGB, TARGET_RGB
 
 pytestmark = pytest.mark.browser
 
 ROOT = Path(__file__).resolve().parents[1]
 SHOTS = ROOT / "out" / "browser"
-CHROMIUM = os.environ.get("SWARMPLAN_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM = os.environ.get("SWARMPLAN_CHROMIUM", DEBIAN_CHROMIUM)
 REQUIRE = os.environ.get("SWARMPLAN_REQUIRE_BROWSER") == "1"  # fail instead of skipping
-CHROMIUM_ARGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--enable-unsafe-swiftshader",
-    "--use-gl=swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-quic",
-]
 VIEWPORT = {"width": 1000, "height": 700}
 WAIT_MS = 30_000
 FULL_TOUR = {"order": tuple(range(15)), "closed": True, "colliding": ()}
