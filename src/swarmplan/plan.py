@@ -188,8 +188,9 @@ def _rescue(
     robot, margin = scene.robot, checker.link_margin
     steps = list(sequence.steps)
     changed = False
+    already_clear = checker.configs_clear(np.array([s.result.q for s in steps]), False).clear
     for k, step in enumerate(steps):
-        if step.unreachable or checker.config_clear(step.result.q).clear:
+        if step.unreachable or already_clear[k]:
             continue
         previous = steps[k - 1].result.q if k > 0 else scene.start
         candidates = [improve_clearance(robot, step.result.q, clearance, margin)]
