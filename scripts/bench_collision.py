@@ -6,8 +6,8 @@ cylinders; ``--robot ur5`` / ``--robot panda``: the example-robot-data arms of
 scenes' obstacles; link_margin from the scene. Random configurations inside the joint limits,
 fixed seed. Measures
 
-- one-by-one: ``ArmChecker.config_clear(q)`` in a Python loop (collision + clearance + names);
-- batched: ``ArmChecker.configs_clear(Q)`` (parallel collisions on a GeometryPool plus one
+- one-by-one: ``ArmChecker.check(q)`` in a Python loop (collision + clearance + names);
+- batched: ``ArmChecker.check_batch(Q)`` (parallel collisions on a GeometryPool plus one
   ``computeDistances`` per configuration);
 - batched, every pair: the same without the bounding-sphere pair skipping (the old path);
 - batched booleans only: ``configs_clear(Q, distances=False)``;
@@ -33,7 +33,7 @@ import numpy as np
 
 from swarmplan.collision import ArmChecker
 from swarmplan.collision.segments import segment_distances
-from swarmplan.obstacles import build_obstacles
+from swarmplan.planner.setup import build_obstacles
 from swarmplan.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -59,7 +59,7 @@ def every_pair(checker):
     def run(Q):
         bounds, checker._bounds = checker._bounds, None
         try:
-            return checker.configs_clear(Q)
+            return checker.check_batch(Q)
         finally:
             checker._bounds = bounds
 
@@ -75,19 +75,19 @@ def pairs_computed(checker, Q):
     if checker._bounds is None:
         return float(len(checker._distance_model.collisionPairs))
     lower = np.sort(checker._bounds.lower(Q), axis=1)
-    best = checker.configs_clear(Q).min_distance
+    best = checker.check_batch(Q).min_distance
     return float(np.mean(np.sum(lower < best[:, None], axis=1)))
 
 
 def rates(checker, Q, single, repeat):
     """Configs/s: one-by-one, batched, batched every pair, batched booleans, batches of 100."""
     nq = Q.shape[1]
-    one = best_rate(lambda: [checker.config_clear(q) for q in single], len(single), repeat)
-    batch = best_rate(lambda: checker.configs_clear(Q), len(Q), repeat)
+    one = best_rate(lambda: [checker.check(q) for q in single], len(single), repeat)
+    batch = best_rate(lambda: checker.check_batch(Q), len(Q), repeat)
     full = best_rate(lambda: every_pair(checker)(Q), len(Q), repeat)
-    bools = best_rate(lambda: checker.configs_clear(Q, distances=False), len(Q), repeat)
+    bools = best_rate(lambda: checker.check_batch(Q, distances=False), len(Q), repeat)
     swarm = Q[: (len(Q) // 100) * 100].reshape(-1, 100, nq)  # swarm-sized batches
-    small = best_rate(lambda: [checker.configs_clear(S) for S in swarm], swarm.size // nq, 1)
+    small = best_rate(lambda: [checker.check_batch(S) for S in swarm], swarm.size // nq, 1)
     return one, batch, full, bools, small
 
 
@@ -105,7 +105,7 @@ def main() -> None:
     scene = load_scene(args.scene or SCENES[args.robot])
     robot = scene.robot
     coal_obstacles = build_obstacles(scene.obstacles, scene.path)
-    margin = scene.settings["collision"].link_margin
+    margin = scene.collision.link_margin
     hulls = ArmChecker(robot, coal_obstacles, margin, args.threads, convex_hulls=True)
     meshes = ArmChecker(robot, coal_obstacles, margin, args.threads, convex_hulls=False)
     rng = np.random.default_rng(0)
@@ -122,12 +122,12 @@ def main() -> None:
     QM = Q[: args.mesh_n]
     mesh_rates = rates(meshes, QM, QM[: args.single], 1)
 
-    result = hulls.configs_clear(Q)
-    ref = [hulls.config_clear(q) for q in single]
+    result = hulls.check_batch(Q)
+    ref = [hulls.check(q) for q in single]
     agree = np.array_equal(result.clear[: len(single)], [c.clear for c in ref])
     err = np.max(np.abs(result.min_distance[: len(single)] - [c.min_distance for c in ref]))
     full_err = np.max(np.abs(result.min_distance - every_pair(hulls)(Q).min_distance))
-    mesh = meshes.configs_clear(QM)
+    mesh = meshes.check_batch(QM)
     sub = result.min_distance[: len(QM)]
     separated = sub > 0
     excess = float(np.max(sub[separated] - mesh.min_distance[separated], initial=-np.inf))

@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.tour import MacoSettings, TourProblem, solve_exact, solve_maco, solve_two_opt
 
@@ -37,7 +38,7 @@ BEST_KNOWN_M = {  # best of many long runs (scripts/bench_order.py --best-known)
 
 
 def load(name: str) -> TourProblem:
-    return TourProblem.from_scene(load_scene(SCENES / f"{name}.toml"))
+    return tour_problem(load_scene(SCENES / f"{name}.toml"))
 
 
 def timed(fn, repeat: int) -> tuple[float, object]:

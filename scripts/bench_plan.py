@@ -14,7 +14,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from swarmplan.plan import plan
+from swarmplan.planner import plan
 from swarmplan.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,11 +35,8 @@ def main() -> None:
     for name in args.scenes.split(","):
         scene = load_scene(ROOT / "scenes" / f"{name}.toml")
         if name == "paper":
-            settings = dict(scene.settings)
-            settings["collision"] = replace(
-                settings["collision"], link_margin=args.link_margin_paper * 1e-3
-            )
-            scene = replace(scene, settings=settings)
+            collision = replace(scene.collision, link_margin=args.link_margin_paper * 1e-3)
+            scene = replace(scene, collision=collision)
         t0 = time.perf_counter()
         result = plan(scene, seed=args.seed)
         total = time.perf_counter() - t0

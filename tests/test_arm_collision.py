@@ -10,7 +10,8 @@ import pytest
 from paper_data import TABLE2_DEG
 
 from swarmplan.collision import ArmChecker, lever_arms, motion_samples, motion_step
-from swarmplan.obstacle_shapes import Box, Cylinder
+from swarmplan.planner.setup import arm_checker, build_obstacles
+from swarmplan.scene import Box, Cylinder
 
 A = Cylinder("cylinder A", np.array([0.15, 0.21]), 0.02, 0.0, 0.25)
 B = Cylinder("cylinder B", np.array([0.25, 0.10]), 0.02, 0.0, 0.20)
@@ -28,7 +29,7 @@ def robot():
 
 @pytest.fixture(scope="module")
 def checker(robot):
-    return ArmChecker(robot, [A, B], link_margin=0.0)
+    return ArmChecker(robot, build_obstacles([A, B]), link_margin=0.0)
 
 
 # --- independent reference: sample the robot's collision surfaces ------------------------------
@@ -109,11 +110,11 @@ def test_srdf_disabled_pairs_are_removed():
 def test_min_distance_matches_surface_sampling(checker, robot):
     rng = np.random.default_rng(11)
     Q = rng.uniform(robot.lower, robot.upper, (400, robot.nq))
-    near = Q[np.argsort(checker.configs_clear(Q).min_distance)]
-    near = [q for q in near if checker.config_clear(q).min_distance > 1e-3][:12]
+    near = Q[np.argsort(checker.check_batch(Q).min_distance)]
+    near = [q for q in near if checker.check(q).min_distance > 1e-3][:12]
     assert len(near) == 12
     for q in near:
-        c = checker.config_clear(q)
+        c = checker.check(q)
         best, best_link = np.inf, None
         for link, pts in world_surface(robot, q):
             for cyl in (A, B):
@@ -126,28 +127,28 @@ def test_min_distance_matches_surface_sampling(checker, robot):
 
 
 def test_start_of_paper_scene(paper_scene):
-    checker = ArmChecker.from_scene(paper_scene)
+    checker = arm_checker(paper_scene)
     assert checker.link_margin == pytest.approx(0.005)
-    c = checker.config_clear(paper_scene.start)
+    c = checker.check(paper_scene.start)
     assert c.clear and not c.self_collision and c.min_distance > 0.1
 
 
 def test_link_margin(robot):
     q = np.deg2rad(TABLE2_DEG[11])  # the paper's IK answer for target 11: link 3 ~2 mm from B
-    loose = ArmChecker(robot, [A, B], link_margin=0.0)
-    tight = ArmChecker(robot, [A, B], link_margin=0.005)
-    c = loose.config_clear(q)
+    loose = ArmChecker(robot, build_obstacles([A, B]), link_margin=0.0)
+    tight = ArmChecker(robot, build_obstacles([A, B]), link_margin=0.005)
+    c = loose.check(q)
     assert c.clear and 0 < c.min_distance < 0.005 and c.obstacle == "cylinder B"
-    assert not tight.config_clear(q).clear
+    assert not tight.check(q).clear
     batch = np.stack([q, q])
-    assert loose.configs_clear(batch).clear.all()
-    assert not tight.configs_clear(batch).clear.any()  # the pool's margins are set too
+    assert loose.check_batch(batch).clear.all()
+    assert not tight.check_batch(batch).clear.any()  # the pool's margins are set too
 
 
 def test_self_collision_names_both_links(checker, robot):
-    c = checker.config_clear(FOLDED)
+    c = checker.check(FOLDED)
     assert not c.clear and c.self_collision and {c.link, c.obstacle} == {"link3", "link5"}
-    assert not checker.configs_clear(FOLDED[None]).clear[0]
+    assert not checker.check_batch(FOLDED[None]).clear[0]
     # Independent check: a point of link 5's cylinder lies inside link 3's cylinder.
     gm = robot.collision_model
     data, gd = robot.model.createData(), pin.GeometryData(gm)
@@ -164,22 +165,22 @@ def test_self_collision_names_both_links(checker, robot):
 
 
 def test_batch_equals_one_by_one(robot):
-    checker = ArmChecker(robot, [A, B], link_margin=0.005, n_threads=2)
+    checker = ArmChecker(robot, build_obstacles([A, B]), link_margin=0.005, n_threads=2)
     rng = np.random.default_rng(5)
     Q = rng.uniform(robot.lower, robot.upper, (300, robot.nq))
-    batch = checker.configs_clear(Q)
-    single = [checker.config_clear(q) for q in Q]
+    batch = checker.check_batch(Q)
+    single = [checker.check(q) for q in Q]
     np.testing.assert_array_equal(batch.clear, [c.clear for c in single])
     # Equal up to GJK's tolerance (its warm start depends on the previous query).
     np.testing.assert_allclose(batch.min_distance, [c.min_distance for c in single], atol=1e-8)
     assert 0 < batch.clear.sum() < len(Q)  # both outcomes occur
-    assert np.isnan(checker.configs_clear(Q[:3], distances=False).min_distance).all()
+    assert np.isnan(checker.check_batch(Q[:3], distances=False).min_distance).all()
 
 
 def test_no_obstacles(robot):
     checker = ArmChecker(robot, [])
-    assert checker.config_clear(np.zeros(5)).min_distance == np.inf
-    assert checker.configs_clear(np.zeros((2, 5))).clear.all()
+    assert checker.check(np.zeros(5)).min_distance == np.inf
+    assert checker.check_batch(np.zeros((2, 5))).clear.all()
 
 
 # --- motions -------------------------------------------------------------------------------
@@ -239,9 +240,9 @@ def test_samples_keep_every_point_within_step(robot, link_margin):
 def test_thin_plate_is_not_tunnelled(robot):
     # A 1 mm plate across the path of the stretched arm swinging about joint 1.
     plate = Box("plate", np.array([0.35, 0.0, 0.06]), np.array([0.05, 0.001, 0.05]), np.zeros(3))
-    checker = ArmChecker(robot, [plate], link_margin=0.0)
+    checker = ArmChecker(robot, build_obstacles([plate]), link_margin=0.0)
     qa, qb = np.array([-0.31, 0, 0, 0, 0.0]), np.array([0.29, 0, 0, 0, 0.0])
-    assert checker.configs_clear(np.linspace(qa, qb, 4)).clear.all()  # coarse sampling misses
+    assert checker.check_batch(np.linspace(qa, qb, 4)).clear.all()  # coarse sampling misses
     m = checker.motion_clear(np.stack([qa, qb]))
     assert not m.clear and m.first_collision is not None
     hit = m.first_collision
@@ -254,21 +255,21 @@ def test_thin_plate_is_not_tunnelled(robot):
 
 def test_first_collision_names_the_segment(robot):
     plate = Box("plate", np.array([0.35, 0.0, 0.06]), np.array([0.05, 0.001, 0.05]), np.zeros(3))
-    checker = ArmChecker(robot, [plate], link_margin=0.004)
+    checker = ArmChecker(robot, build_obstacles([plate]), link_margin=0.004)
     W = np.array([[-0.6, 0.3, 0, 0, 0], [-0.3, 0.0, 0, 0, 0], [0.3, 0.0, 0, 0, 0]])
     m = checker.motion_clear(W)
     assert not m.clear and m.first_collision.segment == 1 and 0 < m.first_collision.t < 1
     assert m.step == pytest.approx(0.002)
     clear = checker.motion_clear(W[:2])
     assert clear.clear and clear.first_collision is None
-    ends = checker.configs_clear(W[:2]).min_distance
+    ends = checker.check_batch(W[:2]).min_distance
     assert clear.min_clearance <= ends.min() + 1e-12
     assert clear.clearance_bound == pytest.approx(clear.min_clearance - 0.001)
 
 
 def test_paper_motion_through_table2(paper_scene):
     """The paper's IK answers, visited in Table 3's order: the whole arm is checked densely."""
-    checker = ArmChecker.from_scene(paper_scene)
+    checker = arm_checker(paper_scene)
     W = np.vstack([paper_scene.start, np.deg2rad(TABLE2_DEG)])
     m = checker.motion_clear(W)
     assert m.samples > 1000 and m.step == pytest.approx(0.0025)

@@ -17,10 +17,9 @@ from scipy.optimize import minimize
 
 from swarmplan.collision import ArmChecker
 from swarmplan.collision.arm import PARALLEL_MIN_BATCH, convex_hull
-from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Sphere
-from swarmplan.obstacles import build_obstacles
+from swarmplan.planner.setup import arm_checker, build_obstacles
 from swarmplan.robot import Robot
-from swarmplan.scene import load_scene
+from swarmplan.scene import Box, Cylinder, Mesh, Sphere, load_scene
 
 SCENE_FILES = {"ur5": "ur5_cell.toml", "panda": "panda_shelf.toml"}
 N_RANDOM = 200  # mesh checks cost ~1-2 ms each
@@ -32,7 +31,7 @@ def cell(request):
     """(scene, hull checker, mesh checker, random configurations) of one mesh robot."""
     scene = load_scene(SCENES / SCENE_FILES[request.param])
     obstacles = build_obstacles(scene.obstacles, scene.path)
-    margin = scene.settings["collision"].link_margin
+    margin = scene.collision.link_margin
     hulls = ArmChecker(scene.robot, obstacles, margin)
     meshes = ArmChecker(scene.robot, obstacles, margin, convex_hulls=False)
     robot = scene.robot
@@ -40,7 +39,7 @@ def cell(request):
     Q = rng.uniform(robot.lower, robot.upper, (N_RANDOM, robot.nq))
     # plus configurations close to the obstacles, where the hull–mesh gap matters
     pool = rng.uniform(robot.lower, robot.upper, (4000, robot.nq))
-    d = hulls.configs_clear(pool).min_distance
+    d = hulls.check_batch(pool).min_distance
     near = pool[(d > 0) & (d < 0.03)][:N_NEAR]
     return scene, hulls, meshes, np.concatenate([Q, near])
 
@@ -138,7 +137,7 @@ def test_hull_distance_matches_a_point_polytope_reference():
 
 def test_hull_clearance_never_exceeds_mesh_clearance(cell):
     _, hulls, meshes, Q = cell
-    h, m = hulls.configs_clear(Q), meshes.configs_clear(Q)
+    h, m = hulls.check_batch(Q), meshes.check_batch(Q)
     separated = h.min_distance > 0  # GJK (tolerance 1e-9 m); penetration depths come from EPA
     assert np.all(h.min_distance[separated] <= m.min_distance[separated] + 1e-9)
     assert np.all(h.min_distance[m.min_distance <= 0] <= 1e-6)  # penetrating meshes: hulls too
@@ -150,10 +149,10 @@ def test_hull_clearance_never_exceeds_mesh_clearance(cell):
 
 def test_a_mesh_collision_is_a_hull_collision(cell):
     _, hulls, meshes, Q = cell
-    h, m = hulls.configs_clear(Q, distances=False), meshes.configs_clear(Q, distances=False)
+    h, m = hulls.check_batch(Q, distances=False), meshes.check_batch(Q, distances=False)
     assert (~m.clear).sum() >= 10  # obstacle and self-collisions in the sample
     assert not np.any(h.clear & ~m.clear)
-    self_hits = [meshes.config_clear(q).self_collision for q in Q[~m.clear][:40]]
+    self_hits = [meshes.check(q).self_collision for q in Q[~m.clear][:40]]
     assert any(self_hits) and not all(self_hits)
 
 
@@ -162,8 +161,8 @@ def test_batched_equals_one_by_one(cell, n):
     scene, hulls, _, _ = cell
     robot = scene.robot
     Q = np.random.default_rng(n).uniform(robot.lower, robot.upper, (n, robot.nq))
-    batch = hulls.configs_clear(Q)
-    single = [hulls.config_clear(q) for q in Q]
+    batch = hulls.check_batch(Q)
+    single = [hulls.check(q) for q in Q]
     np.testing.assert_array_equal(batch.clear, [c.clear for c in single])
     # batched computes only the pairs the bounding spheres cannot rule out, one-by-one all of
     # them; without GJK warm starts a pair's distance depends on the placements alone
@@ -194,7 +193,7 @@ def test_hull_clearance_equals_a_direct_coal_query(cell):
                     result,
                 )
                 best = min(best, result.min_distance)
-        check = hulls.config_clear(q)
+        check = hulls.check(q)
         if best > 0:
             assert check.min_distance == pytest.approx(best, abs=1e-8)
         else:
@@ -220,7 +219,7 @@ def test_pair_bounds_are_lower_bounds_and_the_minimum_is_exact(source, tmp_path)
         if source == "table1"
         else Robot.load(source)
     )
-    checker = ArmChecker(robot, bound_obstacles(tmp_path), 0.005)
+    checker = ArmChecker(robot, build_obstacles(bound_obstacles(tmp_path)), 0.005)
     bounds = checker._bounds
     assert bounds is not None
     Q = np.random.default_rng(11).uniform(robot.lower, robot.upper, (200, robot.nq))
@@ -244,7 +243,7 @@ def test_pair_bounds_are_lower_bounds_and_the_minimum_is_exact(source, tmp_path)
     separated = pair_distance > 0  # coal's penetration depths are not exact
     assert np.all(lower[separated] <= pair_distance[separated] + 1e-9)
     assert np.mean(lower > 0) > 0.3  # the bounds are informative, not all -inf
-    got = checker.configs_clear(Q).min_distance
+    got = checker.check_batch(Q).min_distance
     ref = pair_distance.min(axis=1)
     assert np.all(np.abs(got - ref) <= np.where(ref > 0, 2e-9, 2e-6))
 
@@ -254,12 +253,12 @@ def test_skipping_pairs_gives_the_minimum_over_every_pair(name):
     """Many configurations, penetrating ones included (a sphere link inside a cylinder once
     came out of coal deeper than its bound: pairs with a non-positive bound are computed)."""
     scene = load_scene(SCENES / name)
-    checker = ArmChecker.from_scene(scene)
+    checker = arm_checker(scene)
     robot = scene.robot
     Q = np.random.default_rng(0).uniform(robot.lower, robot.upper, (12000, robot.nq))
-    got = checker.configs_clear(Q).min_distance
+    got = checker.check_batch(Q).min_distance
     bounds, checker._bounds = checker._bounds, None
-    ref = checker.configs_clear(Q).min_distance
+    ref = checker.check_batch(Q).min_distance
     checker._bounds = bounds
     assert bounds is not None and np.sum(ref < 0) > 100
     np.testing.assert_array_equal(got, ref)

@@ -15,7 +15,7 @@ from conftest import ROBOTS, SCENES
 from test_segments import PAPER_BLOCKED
 
 from swarmplan.cli import main
-from swarmplan.collision import distance_matrix
+from swarmplan.planner.setup import scene_distance_matrix
 from swarmplan.scene import load_scene
 
 DATA = Path(__file__).parent / "data" / "collision"
@@ -93,7 +93,7 @@ def test_mesh_obstacle(tmp_path, capsys):
     expected = 1950 / np.sqrt(200**2 + 35**2)
     path = write(tmp_path, scene_doc([mesh], targets, {"margin": 9.6}))
     scene = load_scene(path)
-    dm = distance_matrix(scene)
+    dm = scene_distance_matrix(scene)
     assert dm.min_distance[1, 2] * 1e3 == pytest.approx(expected, abs=1e-6)
     assert dm.blocked == []
     path = write(tmp_path, scene_doc([mesh], targets, {"margin": 9.61}))

@@ -13,8 +13,9 @@ from toml_writer import dumps
 
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
-from swarmplan.ik import DLSSettings, IKSettings, PSOSettings, QPSOSettings
+from swarmplan.ik import DLSSettings, PSOSettings, QPSOSettings
 from swarmplan.scene import load_scene
+from swarmplan.scene.sections import IKSettings
 
 PAPER = tomllib.loads((SCENES / "paper.toml").read_text())
 PAPER["robot"]["urdf"] = str(ROBOTS / "table1_arm.urdf")
@@ -123,7 +124,7 @@ def test_ik_section_sets_the_defaults(tmp_path):
             "seed": 4,
         }
 
-    settings = load_scene(_scene(tmp_path, edit)).settings["ik"]
+    settings = load_scene(_scene(tmp_path, edit)).ik
     assert isinstance(settings, IKSettings)
     assert settings.solver == "pso" and settings.movement_norm == "l2" and settings.seed == 4
     assert settings.tolerance == pytest.approx(1e-8)  # 1e-5 mm in metres
@@ -131,7 +132,7 @@ def test_ik_section_sets_the_defaults(tmp_path):
     solver = settings.solver_settings()
     assert isinstance(solver, PSOSettings) and solver.particles == 12
     assert solver.iterations == PSOSettings.fast().iterations
-    default = load_scene(SCENES / "paper.toml").settings["ik"]
+    default = load_scene(SCENES / "paper.toml").ik
     assert default.tolerance == pytest.approx(1e-9)
     assert isinstance(default.solver_settings(), QPSOSettings)
     assert default.solver_settings().particles == 100

@@ -10,7 +10,7 @@ import pytest
 from paper_data import TABLE2_DEG, TABLE2_INITIAL_DEG, TABLE3_ERR_MM
 
 from swarmplan.errors import InputError
-from swarmplan.ik import IKSettings, solve_sequence
+from swarmplan.ik import QPSOSettings, solve_sequence
 from swarmplan.ik.tables import (
     format_table2,
     format_table3,
@@ -25,7 +25,7 @@ PAPER_TOTAL_DEG = 2100.817  # Σ|Δθ| of Table 2 from its Initial row
 @pytest.fixture(scope="module")
 def paper_sequence(paper_scene):
     return solve_sequence(
-        paper_scene.robot, paper_scene.targets, paper_scene.start, IKSettings(preset="paper")
+        paper_scene.robot, paper_scene.targets, paper_scene.start, QPSOSettings.paper()
     )
 
 
@@ -68,7 +68,7 @@ def test_paper_scene_each_step_moves_no_more_than_the_papers_step(paper_scene):
     ours, theirs = 0.0, 0.0
     for k in range(15):
         seq = solve_sequence(
-            robot, paper_scene.targets[k : k + 1], np.deg2rad(rows[k]), IKSettings(preset="fast")
+            robot, paper_scene.targets[k : k + 1], np.deg2rad(rows[k]), QPSOSettings.fast()
         )
         assert seq.all_reached
         ours += seq.total_movement_deg
@@ -86,7 +86,10 @@ def test_start_outside_limits_is_a_clear_error(paper_scene):
 def test_unreachable_target_is_reported_and_the_chain_continues(paper_scene):
     targets = np.vstack([paper_scene.targets[0], [2.0, 0.0, 0.06], paper_scene.targets[1]])
     seq = solve_sequence(
-        paper_scene.robot, targets, paper_scene.start, IKSettings(preset="fast", restarts=5)
+        paper_scene.robot,
+        targets,
+        paper_scene.start,
+        QPSOSettings.fast().with_refine(restarts=5),
     )
     assert seq.unreachable == (1,) and not seq.all_reached
     first, bad, last = seq.steps
@@ -122,21 +125,20 @@ def test_tables_have_the_papers_shape(paper_sequence, paper_scene):
 def test_each_paper_step_is_the_least_movement_of_a_multistart_reference(paper_scene):
     # Independent reference: polish from 60 random converged starts and keep the least
     # movement; the solver's single answer must be as good (measured: equal on all 15 steps).
-    from swarmplan.ik import IKProblem, QPSOSettings, solve_qpso
-    from swarmplan.ik.refine import Kinematics, polish, project
+    from swarmplan.ik import IKProblem, solve_qpso
+    from swarmplan.ik.refine import polish, project
 
     rng = np.random.default_rng(2)
     q = paper_scene.start
     for k in range(4):
         problem = IKProblem.build(paper_scene.robot, paper_scene.targets[k], q)
         ours = solve_qpso(problem, QPSOSettings.fast(), k)
-        kin = Kinematics(problem)
         reference = np.inf
         for q0 in problem.sample(rng, 60):
-            q1, err, _ = project(kin, problem, q0, 60, 1e-11)
+            q1, err, _ = project(problem, q0, 60, 1e-11)
             if err > 1e-9:
                 continue
-            q2, err2, _ = project(kin, problem, polish(kin, problem, q1, 100), 60, 1e-11)
+            q2, err2, _ = project(problem, polish(problem, q1, 100), 60, 1e-11)
             if err2 <= 1e-9:
                 reference = min(reference, np.abs(q2 - q).sum())
         assert np.isfinite(reference)

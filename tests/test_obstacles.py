@@ -1,4 +1,4 @@
-"""Scene obstacles → coal objects at the right pose; meshes; viewer descriptions."""
+"""Scene obstacles → coal objects at the right pose; meshes; the viewer draws what is checked."""
 
 from __future__ import annotations
 
@@ -10,13 +10,10 @@ import pytest
 
 from swarmplan.collision import segment_clear
 from swarmplan.errors import SceneError
-from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Sphere
-from swarmplan.obstacles import (
-    build_obstacles,
-    obstacle_transform,
-    obstacle_visuals,
-    rotation_from_rpy,
-)
+from swarmplan.geometry import rotation_from_rpy
+from swarmplan.planner.setup import build_obstacles
+from swarmplan.scene import Box, Cylinder, Mesh, Sphere
+from swarmplan.scene.shapes import obstacle_transform
 
 DATA = Path(__file__).parent / "data" / "collision"
 BOX_STL = DATA / "box_40x60x80mm.stl"
@@ -91,8 +88,9 @@ def test_mesh_matches_analytic_box():
 
 
 def test_point_inside_mesh_is_negative():
-    (o,) = build_obstacles([mesh_shape()])
-    inside = o.shape.position + rotation_from_rpy(o.shape.rpy) @ np.array([0.005, 0.0, 0.0])
+    shape = mesh_shape()
+    (o,) = build_obstacles([shape])
+    inside = shape.position + rotation_from_rpy(shape.rpy) @ np.array([0.005, 0.0, 0.0])
     d = point_distance(o, inside)
     assert d == pytest.approx(-0.015, abs=TOL)  # 15 mm from the +x face, inside
     # A segment from inside to outside is blocked; one wholly inside too.
@@ -115,23 +113,26 @@ def test_unknown_format_is_a_scene_error(tmp_path):
         build_obstacles([Mesh("m", f, 1.0, np.zeros(3), np.zeros(3))])
 
 
-def test_visuals_agree_with_coal_objects():
+def test_viewer_draws_the_obstacles_where_they_are_checked():
+    from swarmplan.viz.shapes import obstacle_geometry
+
     shapes = [
         Cylinder("c", np.array([0.15, 0.21]), 0.02, 0.0, 0.25),
         Box("b", np.array([0.5, 0.0, 0.1]), np.array([0.1, 0.2, 0.3]), np.deg2rad([0, 0, 30])),
         Sphere("s", np.array([0.0, 0.3, 0.2]), 0.05),
         mesh_shape(),
     ]
-    visuals = obstacle_visuals(shapes)
+    visuals = [obstacle_geometry(s) for s in shapes]
     built = build_obstacles(shapes)
-    assert [v.kind for v in visuals] == ["cylinder", "box", "sphere", "mesh"]
     for v, o, s in zip(visuals, built, shapes, strict=True):
-        np.testing.assert_allclose(v.transform, o.transform)
-        np.testing.assert_allclose(v.transform, obstacle_transform(s))
-    c, b, sph, m = visuals
-    assert (c.radius, c.length) == (0.02, 0.25)
-    np.testing.assert_allclose(c.mesh.bounds, [[-0.02, -0.02, -0.125], [0.02, 0.02, 0.125]])
-    np.testing.assert_allclose(b.size, [0.1, 0.2, 0.3])
-    np.testing.assert_allclose(b.mesh.extents, [0.1, 0.2, 0.3])
-    assert sph.radius == 0.05
-    np.testing.assert_allclose(m.mesh.extents, [0.04, 0.06, 0.08])
+        np.testing.assert_allclose(o.transform, obstacle_transform(s))
+        # three.js cylinders run along local y: the viewer turns y onto the checked z axis.
+        expected = o.transform.copy()
+        if isinstance(s, Cylinder):
+            expected[:3, :3] = o.transform[:3, :3] @ np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]])
+        np.testing.assert_allclose(v.transform, expected, atol=1e-15)
+    c, b, sph = (v.geometry.lower({}) for v in visuals[:3])
+    assert (c["radiusTop"], c["height"]) == (0.02, 0.25)
+    assert (b["width"], b["height"], b["depth"]) == (0.1, 0.2, 0.3)
+    assert sph["radius"] == 0.05
+    np.testing.assert_allclose(visuals[3].geometry.vertices, built[3].mesh.vertices)

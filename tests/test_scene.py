@@ -14,8 +14,7 @@ from toml_writer import dumps
 
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
-from swarmplan.obstacle_shapes import Cylinder
-from swarmplan.scene import load_scene
+from swarmplan.scene import Cylinder, load_scene
 
 PAPER = tomllib.loads((SCENES / "paper.toml").read_text())
 PAPER["robot"]["urdf"] = str(ROBOTS / "table1_arm.urdf")  # scenes written to tmp dirs
@@ -30,7 +29,7 @@ def test_paper_scene_in_si(paper_scene):
     assert isinstance(a, Cylinder) and np.allclose(a.center, [0.15, 0.21])
     assert (a.radius, a.z_min, a.z_max) == pytest.approx((0.02, 0.0, 0.25))
     assert (b.radius, b.z_max) == pytest.approx((0.02, 0.2))
-    assert paper_scene.settings["collision"].link_margin == pytest.approx(0.005)
+    assert paper_scene.collision.link_margin == pytest.approx(0.005)
     assert paper_scene.closed and paper_scene.first == 0
 
 

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from swarmplan.collision import CONTACT_TOLERANCE, distance_matrix, segment_clear
-from swarmplan.obstacle_shapes import Box, Cylinder, Sphere
-from swarmplan.obstacles import build_obstacles, rotation_from_rpy
+from swarmplan.collision import CONTACT_TOLERANCE, segment_clear
+from swarmplan.geometry import rotation_from_rpy
+from swarmplan.planner.setup import build_obstacles, scene_distance_matrix
+from swarmplan.scene import Box, Cylinder, Sphere
 
 TOL = 1e-9  # the acceptance: analytic cases to 1e-9 m
 
@@ -203,7 +204,7 @@ def test_contact_tolerance_is_tiny():
 
 # --- the paper's distance matrix ---------------------------------------------------------------
 def test_paper_scene_blocks_exactly_18_pairs(paper_scene):
-    dm = distance_matrix(paper_scene)
+    dm = scene_distance_matrix(paper_scene)
     assert dm.pairs == 105
     assert dm.blocked == PAPER_BLOCKED
     n = len(paper_scene.targets)

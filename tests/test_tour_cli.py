@@ -10,7 +10,7 @@ from conftest import ROBOTS, SCENES
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
 from swarmplan.scene import load_scene
-from swarmplan.tour.settings import OrderSettings
+from swarmplan.scene.sections import OrderSettings
 
 OPTIMUM_MM = 1931.7726
 
@@ -84,7 +84,7 @@ def test_blocked_scene_is_exit_1_naming_the_target(tmp_path, capsys):
 
 def test_order_section_sets_the_solver(tmp_path, capsys):
     path = scene_with(tmp_path, '[order]\nsolver = "two-opt"\n')
-    assert load_scene(path).settings["order"] == OrderSettings(solver="two-opt")
+    assert load_scene(path).order == OrderSettings(solver="two-opt")
     out = run_json(capsys, "order", str(path), "--json")
     assert out["solver"] == "two-opt"
     out = run_json(capsys, "order", str(path), "--solver", "exact", "--json")
@@ -97,7 +97,7 @@ def test_order_section_full(tmp_path):
         '[order]\nsolver = "maco"\npreset = "paper"\ngroups = 3\nants = 60\n'
         "iterations = 50\nseed = 4\n",
     )
-    settings = load_scene(path).settings["order"]
+    settings = load_scene(path).order
     maco = settings.maco()
     assert (maco.groups, maco.ants, maco.iterations, settings.seed) == (3, 60, 50, 4)
 

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from swarmplan.errors import InfeasibleError, InputError
+from swarmplan.planner.setup import tour_problem
 from swarmplan.tour import MAX_EXACT_NODES, TourProblem, solve_exact, solve_two_opt
 
 PAPER_OPTIMUM_MM = 1931.7726  # proven by Held–Karp; the paper's own best is 2122.6391 mm
@@ -62,7 +63,7 @@ def test_exact_is_a_lower_bound_of_two_opt(n, closed, seed):
 
 
 def test_paper_scene_optimum(paper_scene):
-    problem = TourProblem.from_scene(paper_scene)
+    problem = tour_problem(paper_scene)
     result = solve_exact(problem)
     assert result.length * 1e3 == pytest.approx(PAPER_OPTIMUM_MM, abs=1e-4)
     assert result.length <= problem.tour_length(np.arange(15))  # beats the paper's own tour

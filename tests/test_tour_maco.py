@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 
 from swarmplan.errors import InfeasibleError, InputError
+from swarmplan.planner.setup import tour_problem
 from swarmplan.tour import MacoSettings, TourProblem, solve_exact, solve_maco
 from swarmplan.tour.maco import _construct, _exchange, _merge
 
 
 @pytest.fixture(scope="module")
 def paper_problem(paper_scene):
-    return TourProblem.from_scene(paper_scene)
+    return tour_problem(paper_scene)
 
 
 @pytest.fixture(scope="module")
@@ -81,7 +82,7 @@ def test_tuned_preset_on_a_harder_scene():
 
     from swarmplan.scene import load_scene
 
-    problem = TourProblem.from_scene(load_scene(SCENES / "pillars24.toml"))
+    problem = tour_problem(load_scene(SCENES / "pillars24.toml"))
     best_known = 2.8894793363929925  # best of many long runs [m]
     r = solve_maco(problem, MacoSettings.preset("tuned", iterations=60), seed=3)
     assert problem.is_tour(r.order)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from swarmplan.errors import InfeasibleError, InputError
+from swarmplan.planner.setup import tour_problem
 from swarmplan.tour import TourProblem
 
 PAPER_TOUR_MM = 2122.6391  # the paper's 3-group MACO tour = Table 3's order, closed
@@ -53,7 +54,7 @@ def analytic_blocked(scene) -> set[tuple[int, int]]:
 
 @pytest.fixture(scope="module")
 def paper_problem(paper_scene):
-    return TourProblem.from_scene(paper_scene)
+    return tour_problem(paper_scene)
 
 
 def test_paper_scene_blocks_exactly_the_analytic_pairs(paper_scene, paper_problem):

@@ -10,6 +10,7 @@ import pytest
 from conftest import SCENES
 
 from swarmplan.cli import main
+from swarmplan.planner.setup import tour_problem
 from swarmplan.study import (
     RunRecord,
     run_one,
@@ -18,7 +19,7 @@ from swarmplan.study import (
     study_specs,
     summarise,
 )
-from swarmplan.tour import MacoSettings, TourProblem
+from swarmplan.tour import MacoSettings
 
 PAPER = str(SCENES / "paper.toml")
 FAST = ["--iterations", "15", "--ants", "24", "--workers", "1"]
@@ -26,7 +27,7 @@ FAST = ["--iterations", "15", "--ants", "24", "--workers", "1"]
 
 @pytest.fixture(scope="module")
 def paper_problem(paper_scene):
-    return TourProblem.from_scene(paper_scene)
+    return tour_problem(paper_scene)
 
 
 def read_runs(path):

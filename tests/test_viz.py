@@ -23,7 +23,7 @@ from paper_data import TABLE2_DEG
 from test_viz_plan import FIXTURE_ORDER, STEPS, write_fixture_plan
 
 from swarmplan.errors import InputError
-from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Sphere
+from swarmplan.scene import Box, Cylinder, Mesh, Sphere
 from swarmplan.viz import (
     COLLIDING_RGB,
     OBSTACLE_RGB,

@@ -36,24 +36,26 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return its exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 2
+    words = list(sys.argv[1:] if argv is None else argv)
+    command = next((w for w in words if not w.startswith("-")), "")
     try:
+        args = parser.parse_args(words)  # argument types may raise InputError (e.g. --seed)
+        if not getattr(args, "func", None):
+            parser.print_help()
+            return 2
         return int(args.func(args) or 0)
     except SwarmplanError as exc:
-        print(f"swarmplan {args.command}: error: {exc}", file=sys.stderr)
+        print(f"swarmplan {command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
-        print(f"swarmplan {args.command}: interrupted", file=sys.stderr)
+        print(f"swarmplan {command}: interrupted", file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
         sys.stderr.close()
         return 0
     except OSError as exc:  # a path the user gave cannot be read or written
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"swarmplan {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"swarmplan {command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
         return 2
 
 

@@ -54,6 +54,24 @@ class SceneError(InputError):
     """A scene file that cannot be read or does not validate."""
 
 
+class TargetObstacleError(SceneError):
+    """A target lies inside an obstacle or within the segment margin of one (exit 2).
+
+    Attributes:
+        target: The target's index (0-based).
+        obstacle: The obstacle's name.
+        clearance: The target's signed distance from the obstacle [m].
+    """
+
+    def __init__(
+        self, message: str, *, target: int, obstacle: str, clearance: float, file: str | None = None
+    ) -> None:
+        self.target = target
+        self.obstacle = obstacle
+        self.clearance = clearance
+        super().__init__(message, file=file, field=f"targets.points[{target}]")
+
+
 class RobotError(InputError):
     """A robot that cannot be loaded, or an unknown robot name."""
 

@@ -307,7 +307,7 @@ def plot_tour(
     title: str = "",
 ) -> None:
     """Fig. 3: the tour, the targets and the obstacles in the x–y projection."""
-    from swarmplan.obstacle_shapes import Box, Cylinder, Sphere
+    from swarmplan.scene import Box, Cylinder, Sphere
 
     plt = _pyplot()
     from matplotlib.patches import Circle, Polygon

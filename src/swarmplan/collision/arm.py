@@ -10,7 +10,7 @@ plus every obstacle (on the universe joint, at its world pose). Collision pairs:
   joint 5 through a fixed joint), minus the pairs an SRDF disables (``robot.srdf_path``). Self
   pairs use no margin: links may come close but not touch.
 
-:meth:`ArmChecker.configs_clear` is the batched path swarms and motions call: the booleans come
+:meth:`ArmChecker.check_batch` is the batched path swarms and motions call: the booleans come
 from ``pin.computeCollisionsInParallel`` on a ``GeometryPool`` (C++ threads, no Python per
 pair), the clearances from a second model that holds only the link–obstacle pairs. For the
 clearances, a numpy forward kinematics of the whole batch gives a lower bound on every pair's
@@ -18,7 +18,7 @@ distance (the sphere around each link geometry against the exact signed distance
 cylinder or sphere obstacle); each configuration then computes exact distances in increasing
 bound and stops at the first positive bound not below the smallest distance found, so the
 minimum is the one over all pairs, usually after one or two GJK calls instead of all (``scripts/
-bench_collision.py`` measures both against the one-by-one :meth:`ArmChecker.config_clear`,
+bench_collision.py`` measures both against the one-by-one :meth:`ArmChecker.check`,
 which computes every pair).
 
 Mesh robots (example-robot-data UR5, Panda): by default every BVH mesh of the robot's
@@ -44,7 +44,9 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from swarmplan.obstacles import CoalObstacle, as_coal_obstacles, build_obstacles
+from swarmplan.collision.bounds import PairBounds, lever_arms
+from swarmplan.collision.motion import MotionCheck, motion_clear
+from swarmplan.collision.obstacles import CoalObstacle
 
 PARALLEL_MIN_BATCH = 4096
 """Smallest batch checked with several threads: below it, waking OpenMP threads costs more
@@ -67,172 +69,6 @@ def convex_hull(mesh: coal.BVHModelBase) -> coal.ConvexBase:
 
 BOUND_CHUNK = 8192
 """Configurations whose pair bounds are computed at once (bounds the numpy buffers' memory)."""
-
-BOUND_SLACK = 1e-9
-"""Subtracted from every bounding-sphere lower bound [m], so rounding never skips a pair."""
-
-
-def _local_sphere(geometry) -> tuple[np.ndarray, float]:
-    """Centre (geometry frame) [m] and radius [m] of the sphere around a geometry's local AABB."""
-    copy = geometry.clone()
-    copy.computeLocalAABB()
-    return np.asarray(copy.aabb_center, dtype=float).copy(), float(copy.aabb_radius)
-
-
-def _signed_distance_function(geometry):
-    """Vectorised lower bound on the signed distance of points to a coal geometry [m].
-
-    Exact for boxes, cylinders and spheres; the distance to the bounding sphere otherwise.
-    Points are in the geometry's frame, shape (..., 3).
-    """
-    if isinstance(geometry, coal.Box):
-        half = np.asarray(geometry.halfSide, dtype=float).copy()
-
-        def sdf(X):
-            d = np.abs(X) - half
-            return np.linalg.norm(np.maximum(d, 0.0), axis=-1) + np.minimum(d.max(axis=-1), 0.0)
-
-    elif isinstance(geometry, coal.Cylinder):
-        radius, half_length = float(geometry.radius), float(geometry.halfLength)
-
-        def sdf(X):
-            radial = np.hypot(X[..., 0], X[..., 1]) - radius
-            axial = np.abs(X[..., 2]) - half_length
-            outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
-            return outside + np.minimum(np.maximum(radial, axial), 0.0)
-
-    elif isinstance(geometry, coal.Sphere):
-        radius = float(geometry.radius)
-
-        def sdf(X):
-            return np.linalg.norm(X, axis=-1) - radius
-
-    else:
-        centre, radius = _local_sphere(geometry)
-
-        def sdf(X):
-            return np.linalg.norm(X - centre, axis=-1) - radius
-
-    return sdf
-
-
-class _UnsupportedJointError(Exception):
-    """A joint the vectorised kinematics of :class:`_PairBounds` does not handle."""
-
-
-class _PairBounds:
-    """Lower bounds on every link–obstacle distance of many configurations, vectorised.
-
-    Each link geometry lies inside the sphere around its local AABB (centre ``c``, radius
-    ``r``), so its signed distance to a convex obstacle is at least ``sd(c) − r`` (separated:
-    the triangle inequality; penetrating: the geometry's penetration depth is at most the
-    sphere's, ``r − sd(c)``). ``sd`` is exact for boxes, cylinders and spheres and the
-    distance to a bounding sphere for other obstacles. Sphere centres come from a numpy
-    forward kinematics over the batch (1-dof revolute and prismatic joints, axes read from the
-    Pinocchio model); :meth:`build` returns ``None`` for other joints.
-    """
-
-    def __init__(self, model, objects, obstacles, pairs) -> None:
-        data = model.createData()
-        q = pin.neutral(model)
-        self._steps = []
-        for k in range(1, model.njoints):
-            joint = model.joints[k]
-            if joint.nq != 1 or joint.nv != 1:
-                raise _UnsupportedJointError(joint.shortname())
-            q1 = q.copy()
-            q1[joint.idx_q] = 1.0
-            pin.forwardKinematics(model, data, q1)
-            motion = model.jointPlacements[k].inverse() * data.liMi[k]
-            w = np.asarray(pin.log3(motion.rotation), dtype=float)
-            t = np.asarray(motion.translation, dtype=float)
-            if abs(np.linalg.norm(w) - 1) < 1e-9 and np.linalg.norm(t) < 1e-12:
-                kind, axis = "revolute", w
-            elif np.linalg.norm(w) < 1e-12 and abs(np.linalg.norm(t) - 1) < 1e-9:
-                kind, axis = "prismatic", t
-            else:
-                raise _UnsupportedJointError(joint.shortname())
-            P = model.jointPlacements[k]
-            self._steps.append(
-                (
-                    k,
-                    model.parents[k],
-                    joint.idx_q,
-                    kind,
-                    axis,
-                    P.rotation.copy(),
-                    P.translation.copy(),
-                )
-            )
-        self._njoints = model.njoints
-        spheres = [_local_sphere(g.geometry) for g in objects]
-        self._joint = np.array([g.parentJoint for g in objects])
-        self._centre = np.array(
-            [g.placement.act(c) for g, (c, _) in zip(objects, spheres, strict=True)]
-        )
-        self._radius = np.array([r for _, r in spheres])
-        self._obstacles = [
-            (
-                o.placement.rotation.copy(),
-                o.placement.translation.copy(),
-                _signed_distance_function(o.geometry),
-            )
-            for o in obstacles
-        ]
-        self._pairs = pairs  # (link geometry index, obstacle index) per distance pair
-
-    @classmethod
-    def build(cls, model, objects, obstacles, pairs) -> _PairBounds | None:
-        """The bounds, or ``None`` (every pair is then computed).
-
-        ``None`` when a joint is not 1-dof revolute or prismatic, or when the numpy kinematics
-        disagree with Pinocchio's at a test configuration.
-        """
-        try:
-            bounds = cls(model, objects, obstacles, pairs)
-        except _UnsupportedJointError:
-            return None
-        q = 0.3 + 0.37 * np.arange(model.nq)  # any values: 1-dof joints only
-        data = model.createData()
-        pin.forwardKinematics(model, data, q)
-        expected = [
-            data.oMi[int(j)].act(c) for j, c in zip(bounds._joint, bounds._centre, strict=True)
-        ]
-        if not np.allclose(bounds.centres(q[None])[0], expected, rtol=0, atol=1e-9):
-            return None
-        return bounds
-
-    def centres(self, Q: np.ndarray) -> np.ndarray:
-        """World centres of the link spheres, shape (N, links, 3) [m]."""
-        n = len(Q)
-        R = np.empty((self._njoints, n, 3, 3))
-        t = np.empty((self._njoints, n, 3))
-        R[0], t[0] = np.eye(3), 0.0
-        for k, parent, idx, kind, axis, Rp, tp in self._steps:
-            Rk = R[parent] @ Rp  # (N, 3, 3)
-            tk = t[parent] + R[parent] @ tp
-            if kind == "revolute":
-                K = np.array(
-                    [[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]
-                )
-                s, c = np.sin(Q[:, idx])[:, None, None], np.cos(Q[:, idx])[:, None, None]
-                Rk = Rk @ (np.eye(3) + s * K + (1 - c) * (K @ K))
-            else:
-                tk = tk + (Rk @ axis) * Q[:, idx, None]
-            R[k], t[k] = Rk, tk
-        return np.einsum("gnij,gj->ngi", R[self._joint], self._centre) + t[self._joint].transpose(
-            1, 0, 2
-        )
-
-    def lower(self, Q: np.ndarray) -> np.ndarray:
-        """Lower bound of each distance pair's signed distance, shape (N, pairs) [m]."""
-        C = self.centres(Q)
-        per_obstacle = np.stack(
-            [sdf((C - tp) @ Rp) for Rp, tp, sdf in self._obstacles], axis=-1
-        )  # (N, links, obstacles)
-        per_obstacle -= self._radius[None, :, None] + BOUND_SLACK
-        links, obstacles = self._pairs
-        return per_obstacle[:, links, obstacles]
 
 
 @dataclass(frozen=True)
@@ -275,7 +111,7 @@ class ArmChecker:
 
     Args:
         robot: The robot (its collision model is copied).
-        obstacles: Coal obstacles (:func:`~swarmplan.obstacles.build_obstacles`) or scene shapes.
+        obstacles: The obstacles (see :mod:`swarmplan.collision.obstacles`).
         link_margin: Clearance every link keeps from obstacles [m].
         n_threads: Threads for batches of at least :data:`PARALLEL_MIN_BATCH` configurations
             (default: the machine's CPU count); smaller batches use one.
@@ -291,7 +127,7 @@ class ArmChecker:
     def __init__(
         self,
         robot,
-        obstacles: Sequence[CoalObstacle] | Sequence = (),
+        obstacles: Sequence[CoalObstacle] = (),
         link_margin: float = 0.0,
         n_threads: int | None = None,
         convex_hulls: bool = True,
@@ -299,7 +135,7 @@ class ArmChecker:
         if link_margin < 0:
             raise ValueError(f"link_margin must be >= 0, got {link_margin}")
         self.robot = robot
-        self.obstacles = as_coal_obstacles(obstacles)
+        self.obstacles = tuple(obstacles)
         self.link_margin = float(link_margin)
         self.n_threads = max(1, int(n_threads or os.cpu_count() or 1))
         model = robot.model
@@ -358,23 +194,11 @@ class ArmChecker:
             np.array([p.first for p in dm.collisionPairs], int),
             np.array([p.second - n_rob for p in dm.collisionPairs], int),
         )
-        self._bounds = _PairBounds.build(
-            model, list(dm.geometryObjects)[:n_rob], self.obstacles, pairs
+        self._bounds = PairBounds.build(
+            robot, list(dm.geometryObjects)[:n_rob], self.obstacles, pairs
         )
-        from swarmplan.collision.motion import lever_arms
-
         self.lever_arms = lever_arms(robot)
         """Per joint, the farthest any collision geometry point can be from its axis [m/rad]."""
-
-    @classmethod
-    def from_scene(cls, scene, n_threads: int | None = None) -> ArmChecker:
-        """The checker of a scene: its robot, obstacles and ``[collision] link_margin``."""
-        return cls(
-            scene.robot,
-            build_obstacles(scene.obstacles, scene.path),
-            scene.settings["collision"].link_margin,
-            n_threads,
-        )
 
     def _new_data(self, gm: pin.GeometryModel) -> pin.GeometryData:
         gd = pin.GeometryData(gm)
@@ -405,7 +229,7 @@ class ArmChecker:
         pair = dm.collisionPairs[k]
         return float(dd.distanceResults[k].min_distance), pair.first, pair.second
 
-    def config_clear(self, q: np.ndarray) -> ConfigCheck:
+    def check(self, q: np.ndarray) -> ConfigCheck:
         """Check one configuration ``q`` [rad or m]: clearance and the closest link/obstacle."""
         q = self._check_q(q)
         gm, gd = self.geometry_model, self.geometry_data
@@ -425,7 +249,7 @@ class ArmChecker:
             )
         return ConfigCheck(not hits, distance, link, other, False)
 
-    def configs_clear(self, Q: np.ndarray, distances: bool = True) -> ConfigsCheck:
+    def check_batch(self, Q: np.ndarray, distances: bool = True) -> ConfigsCheck:
         """Check many configurations at once.
 
         Args:
@@ -456,10 +280,10 @@ class ArmChecker:
     def _clearances(self, Q: np.ndarray) -> np.ndarray:
         """Link–obstacle clearance of each configuration, exact for the checked geometry [m].
 
-        The same numbers as :meth:`config_clear` (which computes every pair): each pair's
+        The same numbers as :meth:`check` (which computes every pair): each pair's
         distance is a function of the placements alone (no GJK warm start).
 
-        With :class:`_PairBounds`, each configuration's pairs are visited in increasing lower
+        With :class:`PairBounds`, each configuration's pairs are visited in increasing lower
         bound and the visit stops at the first positive bound not below the smallest distance
         found: every skipped pair is separated by at least that much, so the minimum is the one
         over all pairs. Pairs whose bound is not positive are always computed: coal's
@@ -493,8 +317,6 @@ class ArmChecker:
                 out[start + i] = best
         return out
 
-    def motion_clear(self, waypoints: np.ndarray):
+    def motion_clear(self, waypoints: np.ndarray) -> MotionCheck:
         """Check a joint-space polyline; see :func:`swarmplan.collision.motion.motion_clear`."""
-        from swarmplan.collision.motion import motion_clear
-
         return motion_clear(self, waypoints)

@@ -4,8 +4,8 @@ The paper's rule (Section 3.1): the straight segment between two targets that me
 makes that edge's length infinite. Here "meets" means: comes within the scene's
 ``[collision] margin`` (0 by default; see :mod:`swarmplan.collision.segments` for the exact rule).
 A target that is itself inside an obstacle or within ``margin`` of one is bad input: every edge
-to it would be blocked, so :func:`distance_matrix` raises :class:`TargetObstacleError` naming the
-target and the obstacle.
+to it would be blocked, so :func:`check_targets` raises :class:`TargetObstacleError` naming the
+target and the obstacle (:func:`swarmplan.planner.setup.scene_distance_matrix` calls it first).
 """
 
 from __future__ import annotations
@@ -14,27 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarmplan.collision.obstacles import CoalObstacle
 from swarmplan.collision.segments import CONTACT_TOLERANCE, segment_distances
-from swarmplan.errors import SceneError
-from swarmplan.obstacles import CoalObstacle, build_obstacles
-
-
-class TargetObstacleError(SceneError):
-    """A target lies inside an obstacle or within the segment margin of one (exit 2).
-
-    Attributes:
-        target: The target's index (0-based).
-        obstacle: The obstacle's name.
-        clearance: The target's signed distance from the obstacle [m].
-    """
-
-    def __init__(
-        self, message: str, *, target: int, obstacle: str, clearance: float, file=None
-    ) -> None:
-        self.target = target
-        self.obstacle = obstacle
-        self.clearance = clearance
-        super().__init__(message, file=file, field=f"targets.points[{target}]")
+from swarmplan.errors import TargetObstacleError
 
 
 @dataclass(frozen=True)
@@ -184,21 +166,3 @@ def distance_matrix_from(
         a.setflags(write=False)
     names = tuple(o.name for o in obstacles)
     return DistanceMatrix(lengths, blocked, min_distance, nearest, float(margin), names, per)
-
-
-def distance_matrix(scene) -> DistanceMatrix:
-    """The scene's distance matrix (the paper's rule, with the scene's ``[collision] margin``).
-
-    Args:
-        scene: A loaded :class:`~swarmplan.scene.Scene`.
-
-    Raises:
-        TargetObstacleError: A target inside an obstacle or within ``margin`` of one (exit 2).
-        SceneError: A mesh obstacle that cannot be read.
-    """
-    margin = float(scene.settings["collision"].margin)
-    obstacles = build_obstacles(scene.obstacles, scene.path)
-    check_targets(
-        scene.targets, obstacles, margin, scale=scene.scale, unit=scene.units, file=str(scene.path)
-    )
-    return distance_matrix_from(scene.targets, obstacles, margin)

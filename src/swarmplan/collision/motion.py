@@ -1,22 +1,12 @@
 """Joint-space motions: interpolation with a proven sampling density, checked with the whole arm.
 
-Density bound. Between two configurations the joints move linearly, ``q(s) = q_a + s Δq``. A point
-``x`` rigidly attached downstream of joint ``j`` moves with velocity
-``Σ_j q̇_j ω_j × (x − o_j)`` (revolute) or ``q̇_j u_j`` (prismatic), so its speed is at most
-``Σ_j L_j |q̇_j|`` where ``L_j`` is an upper bound on the distance of any collision-geometry point
-downstream of ``j`` from joint ``j``'s origin (hence from its axis):
-
-    L_j = max over geometries g moved by j of
-          Σ_{joints m strictly between j and g's joint, and g's joint} |placement_m.translation|
-          (+ the largest |q_m| for a prismatic m in that chain)
-          + |c_g| + r_g,
-
-with ``c_g`` and ``r_g`` the centre (in its joint's frame) and radius of the sphere around g's local
-AABB (computed once, on copies of the geometries). ``L_j = 1`` for a prismatic ``j``. This holds at
-every configuration (triangle inequality along the chain), so between two samples ``Δs`` apart no
-point of any link travels more than ``Δs Σ_j L_j |Δq_j|``. :func:`motion_samples` picks
-``n = ⌈Σ_j L_j |Δq_j| / step⌉`` intervals per segment with ``step = link_margin / 2`` (1 mm
-when the margin is 0), so no point moves more than ``step`` between samples.
+Density bound. Between two configurations the joints move linearly, ``q(s) = q_a + s Δq``, and
+no point of any link moves faster than ``Σ_j L_j |q̇_j|``, with ``L_j`` the joint's lever arm
+(:func:`swarmplan.collision.arm.lever_arms`, which derives the bound). So between two samples
+``Δs`` apart no point of any link travels more than ``Δs Σ_j L_j |Δq_j|``.
+:func:`motion_samples` picks ``n = ⌈Σ_j L_j |Δq_j| / step⌉`` intervals per segment with
+``step = link_margin / 2`` (1 mm when the margin is 0), so no point moves more than ``step``
+between samples.
 
 Consequence: every point between two samples is within ``step / 2`` of where it is at one of them,
 so the clearance anywhere along the motion is at least ``min_clearance − step / 2``
@@ -77,46 +67,6 @@ class MotionCheck:
     step: float
 
 
-def _bounding_sphere(geometry_object) -> tuple[np.ndarray, float]:
-    """Centre (in the parent joint's frame) [m] and radius [m] of a sphere around a geometry."""
-    geometry = geometry_object.geometry.clone()
-    geometry.computeLocalAABB()
-    centre = geometry_object.placement.act(np.asarray(geometry.aabb_center, dtype=float))
-    return np.asarray(centre, dtype=float), float(geometry.aabb_radius)
-
-
-def lever_arms(robot) -> np.ndarray:
-    """Per moving joint, a bound on any collision point's distance from its axis [m/rad].
-
-    Prismatic joints get 1 (a point moves exactly as far as the joint). See the module
-    docstring for the derivation.
-    """
-    model = robot.model
-    gm = robot.collision_model
-    parents = list(model.parents)
-    kinds = robot.joint_kinds
-    reach = np.array(
-        [max(abs(lo), abs(hi)) for lo, hi in zip(robot.lower, robot.upper, strict=True)]
-    )
-    levers = np.zeros(model.nq)
-    for g in gm.geometryObjects:
-        centre, radius = _bounding_sphere(g)
-        offset = float(np.linalg.norm(centre)) + radius
-        k = g.parentJoint
-        chain = 0.0
-        while k > 0:
-            idx = model.joints[k].idx_q
-            if kinds[idx] == "prismatic":
-                levers[idx] = 1.0
-            else:
-                levers[idx] = max(levers[idx], chain + offset)
-            chain += float(np.linalg.norm(model.jointPlacements[k].translation))
-            if kinds[idx] == "prismatic":
-                chain += float(reach[idx])
-            k = parents[k]
-    return levers
-
-
 def motion_samples(
     waypoints: np.ndarray, levers: np.ndarray, step: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -124,7 +74,7 @@ def motion_samples(
 
     Args:
         waypoints: Configurations, shape (M, nq), M ≥ 1 [rad or m].
-        levers: :func:`lever_arms` of the robot, shape (nq,).
+        levers: :func:`~swarmplan.collision.arm.lever_arms` of the robot, shape (nq,).
         step: Largest point displacement between consecutive samples [m].
 
     Returns:
@@ -167,12 +117,12 @@ def motion_clear(checker, waypoints: np.ndarray) -> MotionCheck:
         raise ValueError(f"expected waypoints of shape (M, {checker.robot.nq}), got {W.shape}")
     step = motion_step(checker.link_margin)
     Q, seg, t = motion_samples(W, checker.lever_arms, step)
-    result = checker.configs_clear(Q)
+    result = checker.check_batch(Q)
     bad = np.flatnonzero(~result.clear)
     first = None
     if bad.size:
         i = int(bad[0])
-        c = checker.config_clear(Q[i])
+        c = checker.check(Q[i])
         first = MotionCollision(
             int(seg[i]), float(t[i]), Q[i].copy(), c.link, c.obstacle, c.self_collision
         )

@@ -4,8 +4,8 @@ The segment p→q is a ``coal.Capsule`` of radius 0 (coal accepts it: a swept po
 ``|q − p|``, centred on the midpoint with its local z along ``q − p``; ``p == q`` gives a
 zero-length capsule, i.e. a point. Its distance to each obstacle is coal's signed distance
 (GJK for separated shapes, EPA penetration depth, negative, for overlapping primitives) with the
-GJK tolerance lowered to :data:`~swarmplan.obstacles.GJK_TOLERANCE` so results are exact to
-about 1e-11 m.
+GJK tolerance lowered to :data:`~swarmplan.collision.obstacles.GJK_TOLERANCE` so results are
+exact to about 1e-11 m.
 
 Decision (the paper's rule made robust): a segment is **clear** when its distance to every
 obstacle exceeds ``margin`` by more than :data:`CONTACT_TOLERANCE`. Touching, grazing, or lying
@@ -26,7 +26,8 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
-from swarmplan.obstacles import GJK_TOLERANCE, CoalObstacle, as_coal_obstacles
+from swarmplan.collision.obstacles import GJK_TOLERANCE, CoalObstacle
+from swarmplan.geometry import basis_with_z
 
 CONTACT_TOLERANCE = 1e-9
 """Distances within this of ``margin`` count as touching [m]."""
@@ -58,12 +59,7 @@ def segment_transform(p: np.ndarray, q: np.ndarray) -> tuple[float, coal.Transfo
     length = float(np.linalg.norm(d))
     if length == 0.0:
         return 0.0, coal.Transform3s(np.eye(3), 0.5 * (p + q))
-    z = d / length
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    R = np.column_stack([x, np.cross(z, x), z])
-    return length, coal.Transform3s(R, 0.5 * (p + q))
+    return length, coal.Transform3s(basis_with_z(d / length), 0.5 * (p + q))
 
 
 def segment_distances(
@@ -90,7 +86,7 @@ def segment_clear(
     p: np.ndarray,
     q: np.ndarray,
     margin: float,
-    obstacles: Sequence[CoalObstacle] | Sequence,
+    obstacles: Sequence[CoalObstacle],
 ) -> SegmentCheck:
     """Whether the straight segment p→q stays more than ``margin`` away from every obstacle.
 
@@ -98,16 +94,13 @@ def segment_clear(
         p: Segment start [m], shape (3,).
         q: Segment end [m], shape (3,) (``p == q`` checks a point).
         margin: Required clearance [m] (0: the segment may not touch an obstacle).
-        obstacles: :class:`~swarmplan.obstacles.CoalObstacle` objects (or scene shapes, which
-            are built on the fly; build once with :func:`~swarmplan.obstacles.build_obstacles`
-            when checking many segments).
+        obstacles: The obstacles (:mod:`swarmplan.collision.obstacles`).
 
     Returns:
         The check, with the minimum signed distance and the closest obstacle.
     """
     if margin < 0:
         raise ValueError(f"margin must be >= 0, got {margin}")
-    obstacles = as_coal_obstacles(obstacles)
     distances = segment_distances(p, q, obstacles)
     if len(distances) == 0:
         return SegmentCheck(True, float("inf"), None, None, distances)

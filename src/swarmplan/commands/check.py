@@ -6,9 +6,9 @@ import argparse
 
 import numpy as np
 
-from swarmplan.commands.common import format_table, print_json
-from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Sphere
-from swarmplan.scene import Scene, load_scene
+from swarmplan.commands.common import print_json
+from swarmplan.ik.tables import format_table
+from swarmplan.scene import Box, Cylinder, Mesh, Scene, Sphere, load_scene
 
 
 def register(sub: argparse._SubParsersAction) -> None:

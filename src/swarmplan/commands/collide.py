@@ -17,8 +17,9 @@ import argparse
 import numpy as np
 
 from swarmplan.collision import ArmChecker, check_targets, distance_matrix_from
-from swarmplan.commands.common import format_table, print_json
-from swarmplan.obstacles import build_obstacles
+from swarmplan.commands.common import print_json
+from swarmplan.ik.tables import format_table
+from swarmplan.planner.setup import scene_obstacles
 from swarmplan.scene import Scene, load_scene
 
 
@@ -43,8 +44,8 @@ def report(scene: Scene) -> dict:
         TargetObstacleError: A target inside or within ``margin`` of an obstacle.
         SceneError: A mesh obstacle that cannot be read.
     """
-    settings = scene.settings["collision"]
-    obstacles = build_obstacles(scene.obstacles, scene.path)
+    settings = scene.collision
+    obstacles = scene_obstacles(scene)
     clearance = check_targets(
         scene.targets,
         obstacles,
@@ -61,7 +62,7 @@ def report(scene: Scene) -> dict:
         return float(u(x)) if np.isfinite(x) else None
 
     checker = ArmChecker(scene.robot, obstacles, settings.link_margin)
-    start = checker.config_clear(scene.start)
+    start = checker.check(scene.start)
     problems = []
     if not start.clear:
         what = "link" if start.self_collision else "obstacle"

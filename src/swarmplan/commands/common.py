@@ -11,10 +11,10 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import InputError
-from swarmplan.fields import read_toml
 from swarmplan.robot import Robot
 from swarmplan.scene import Scene, load_scene
-from swarmplan.units import METRES_PER_UNIT
+from swarmplan.scene.fields import read_toml
+from swarmplan.scene.units import METRES_PER_UNIT
 
 
 @dataclass(frozen=True)
@@ -65,10 +65,16 @@ def print_json(obj: Any) -> None:
     sys.stdout.write("\n")
 
 
-def format_table(headers: list[str], rows: list[list[Any]]) -> str:
-    """Format rows as a plain aligned text table."""
-    cells = [[str(h) for h in headers]] + [[str(c) for c in row] for row in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(row, widths, strict=True)) for row in cells]
-    lines.insert(1, "  ".join("-" * w for w in widths))
-    return "\n".join(lines)
+def seed_arg(text: str) -> int:
+    """The argparse type of every ``--seed``: a non-negative integer.
+
+    Raises:
+        InputError: Anything else, as one line naming ``--seed`` (exit 2).
+    """
+    try:
+        value = int(text)
+    except ValueError:
+        raise InputError(f"expected a non-negative integer, got {text!r}", field="--seed") from None
+    if value < 0:
+        raise InputError(f"expected a non-negative integer, got {value}", field="--seed")
+    return value

@@ -46,10 +46,7 @@ def run(args: argparse.Namespace) -> int:
             f"expected {robot.nq} finite joint values ({', '.join(robot.joint_names)}), {problem}",
             field="--deg",
         )
-    factors = np.array(
-        [np.deg2rad(1.0) if k == "revolute" else source.scale for k in robot.joint_kinds]
-    )
-    q = values * factors
+    q = values * robot.si_factors(source.scale)
     frame = args.frame or robot.ee_frame
     position = robot.fk(q, frame) / source.scale
     if args.json:

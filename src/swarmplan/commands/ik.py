@@ -15,10 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from swarmplan.commands.common import print_json
+from swarmplan.commands.common import print_json, seed_arg
 from swarmplan.errors import InputError
-from swarmplan.ik.settings import PRESETS, SOLVERS, IKSettings
 from swarmplan.scene import Scene, load_scene
+from swarmplan.scene.sections import IK_PRESETS, IK_SOLVERS, IKSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,9 +37,11 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="'file' (the scene's listing order), 'tour' (run the ordering first) or a "
         "comma-separated list of target indices such as 0,2,1",
     )
-    p.add_argument("--solver", choices=SOLVERS, help="IK solver (default: the scene's, qpso)")
-    p.add_argument("--preset", choices=PRESETS, help="swarm preset (default: the scene's, paper)")
-    p.add_argument("--seed", type=int, help="base seed (target k uses seed + k)")
+    p.add_argument("--solver", choices=IK_SOLVERS, help="IK solver (default: the scene's, qpso)")
+    p.add_argument(
+        "--preset", choices=IK_PRESETS, help="swarm preset (default: the scene's, paper)"
+    )
+    p.add_argument("--seed", type=seed_arg, help="base seed (target k uses seed + k)")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.add_argument("--csv", metavar="DIR", help="also write table2.csv and table3.csv to DIR")
     p.set_defaults(func=run)
@@ -86,10 +88,10 @@ def tour_order(scene: Scene) -> list[int]:
     The tour starts at the scene's ``first`` target and, when closed, runs in the tour solver's
     reported direction; each target is visited once (the return to the first is not re-solved).
     """
-    from swarmplan.tour import TourProblem
-    from swarmplan.tour.settings import run_order, scene_order_settings
+    from swarmplan.planner.ordering import run_order
+    from swarmplan.planner.setup import tour_problem
 
-    result = run_order(TourProblem.from_scene(scene), scene_order_settings(scene))
+    result = run_order(tour_problem(scene), scene.order)
     order = [int(i) for i in result.order]
     if len(order) > 1 and order[0] == order[-1]:
         order = order[:-1]
@@ -97,19 +99,14 @@ def tour_order(scene: Scene) -> list[int]:
 
 
 def _settings(scene: Scene, args: argparse.Namespace) -> IKSettings:
-    settings = scene.settings.get("ik")
-    if not isinstance(settings, IKSettings):
-        settings = IKSettings()
     changes = {}
     if args.solver:
         changes["solver"] = args.solver
     if args.preset:
         changes["preset"] = args.preset
     if args.seed is not None:
-        if args.seed < 0:
-            raise InputError(f"expected a seed >= 0, got {args.seed}", field="--seed")
         changes["seed"] = args.seed
-    return replace(settings, **changes)
+    return replace(scene.ik, **changes)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -124,7 +121,9 @@ def run(args: argparse.Namespace) -> int:
         scene.robot,
         scene.targets[order],
         scene.start,
-        settings,
+        settings.solver_settings(),
+        settings.cost(),
+        settings.seed,
         indices=order,
         unit_scale=scene.scale,
     )

@@ -6,18 +6,15 @@ import argparse
 
 import numpy as np
 
-from swarmplan.commands.common import format_table, print_json
+from swarmplan.commands.common import print_json, seed_arg
 from swarmplan.errors import InputError
+from swarmplan.ik.tables import format_table
+from swarmplan.planner.ordering import run_order
+from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
-from swarmplan.tour import (
-    TourProblem,
-    solve_exact,
-)
+from swarmplan.scene.sections import ORDER_SOLVERS
+from swarmplan.tour import MAX_EXACT_NODES, solve_exact
 from swarmplan.tour.maco import PRESETS
-from swarmplan.tour.settings import SOLVERS, run_order, scene_order_settings
-
-EXACT_AUTO_MAX = 16
-"""Up to this many targets the exact optimum is also computed, to report the optimality gap."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,16 +24,16 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="order the targets into the shortest collision-free tour",
         description="Order the scene's targets into the shortest tour whose straight segments "
         "avoid the obstacles (blocked pairs are never used). Options override the scene's "
-        "[order] section. Up to 16 targets the exact optimum is computed too, and the gap "
-        "reported.",
+        f"[order] section. Up to {MAX_EXACT_NODES} targets the exact optimum is computed too, "
+        "and the gap reported.",
     )
     p.add_argument("scene", help="scene file (TOML)")
-    p.add_argument("--solver", choices=SOLVERS, help="maco (default), exact or two-opt")
+    p.add_argument("--solver", choices=ORDER_SOLVERS, help="maco (default), exact or two-opt")
     p.add_argument("--preset", choices=PRESETS, help="MACO parameters: paper or tuned (default)")
     p.add_argument("--groups", type=int, metavar="G", help="MACO groups (1 = plain ACS)")
     p.add_argument("--ants", type=int, metavar="N", help="MACO ants per iteration")
     p.add_argument("--iterations", type=int, metavar="N", help="MACO iterations")
-    p.add_argument("--seed", type=int, metavar="S", help="random seed (default 0)")
+    p.add_argument("--seed", type=seed_arg, metavar="S", help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.set_defaults(func=run)
 
@@ -47,10 +44,8 @@ def run(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None and value < 1:
             raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
-    if args.seed is not None and args.seed < 0:
-        raise InputError(f"expected a non-negative integer, got {args.seed}", field="--seed")
     scene = load_scene(args.scene)
-    settings = scene_order_settings(scene).with_overrides(
+    settings = scene.order.with_overrides(
         solver=args.solver,
         preset=args.preset,
         groups=args.groups,
@@ -58,10 +53,10 @@ def run(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         seed=args.seed,
     )
-    problem = TourProblem.from_scene(scene)
+    problem = tour_problem(scene)
     result = run_order(problem, settings)
     optimal = result.length if result.optimal else None
-    if optimal is None and problem.n <= EXACT_AUTO_MAX:
+    if optimal is None and problem.n <= MAX_EXACT_NODES:
         optimal = solve_exact(problem).length
     to_unit = scene.to_unit
     if args.json:

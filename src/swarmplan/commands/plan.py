@@ -13,8 +13,7 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from swarmplan.collision_settings import CollisionSettings
-from swarmplan.commands.common import format_table
+from swarmplan.commands.common import seed_arg
 from swarmplan.errors import InfeasibleError, InputError
 
 
@@ -29,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     p.add_argument("scene", help="scene file (TOML)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: out/<scene name>)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the stochastic stages")
+    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the stochastic stages")
     p.add_argument(
         "--link-margin",
         type=float,
@@ -53,89 +52,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def _summary(plan, paths) -> str:
-    scene = plan.scene
-    u, unit = scene.to_unit, scene.units
-    lines = [f"scene {scene.name!r}: {len(plan.order)} targets, robot {scene.robot.source}"]
-    tour = f"tour ({plan.tour.solver}): {u(plan.tour.length):.4f} {unit}"
-    if plan.optimal_length is not None:
-        gap = (plan.tour.length / plan.optimal_length - 1) * 100
-        tour += f", exact optimum {u(plan.optimal_length):.4f} {unit} (gap {gap:.3f} %)"
-    lines.append(
-        tour + f"; order {' '.join(map(str, plan.order))}" + (" (closed)" if scene.closed else "")
-    )
-    if plan.arm_blocked:
-        edges = " ".join(f"{i}-{j}" for i, j in plan.arm_blocked)
-        lines.append(
-            f"{len(plan.arm_blocked)} edges blocked for the whole arm (its links cannot follow "
-            f"their straight segment clear of the obstacles): {edges}"
-        )
-        if plan.segment_optimal_length is not None:
-            lines.append(
-                f"  (optimum with end-effector segments only, the paper's rule: "
-                f"{u(plan.segment_optimal_length):.4f} {unit})"
-            )
-    rows = []
-    for k, (step, d, clear) in enumerate(
-        zip(plan.sequence.steps, plan.target_clearance, plan.target_clear, strict=True)
-    ):
-        r = step.result
-        rows.append(
-            [
-                k + 1,
-                step.index,
-                f"{u(r.error):.2e}",
-                f"{step.movement_deg:.3f}",
-                f"{u(d):.2f}",
-                "yes" if clear else "NO",
-                "UNREACHABLE" if step.unreachable else "",
-            ]
-        )
-    lines.append(
-        format_table(
-            [
-                "#",
-                "target",
-                f"error [{unit}]",
-                "movement [deg]",
-                f"clearance [{unit}]",
-                "clear",
-                "",
-            ],
-            rows,
-        )
-    )
-    lines.append(f"total movement {plan.sequence.total_movement_deg:.3f} deg")
-    mrows = [
-        [
-            "start" if m.start is None else m.start,
-            m.end,
-            len(m.waypoints),
-            f"{u(m.min_clearance):.2f}",
-            f"{u(m.line_error):.1e}",
-            "yes" if m.clear else "NO",
-        ]
-        for m in plan.motions
-    ]
-    lines.append(
-        format_table(
-            ["from", "to", "waypoints", f"min clearance [{unit}]", f"line error [{unit}]", "clear"],
-            mrows,
-        )
-    )
-    lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
-    lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
-    return "\n".join(lines)
-
-
 def run(args: argparse.Namespace) -> int:
     """Plan, write, report, show."""
-    from swarmplan.plan import plan as make_plan
-    from swarmplan.plan_report import write_plan
+    from swarmplan.planner import plan as make_plan
+    from swarmplan.planner import write_plan
+    from swarmplan.planner.report import summary
     from swarmplan.scene import load_scene
 
-    if args.seed < 0:
-        raise InputError(f"expected a seed >= 0, got {args.seed}", field="--seed")
     scene = load_scene(args.scene)
     out = Path(args.out) if args.out else Path("out") / scene.name
     try:  # fail before the work, not after it
@@ -151,10 +74,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(
                 f"expected a number >= 0, got {args.link_margin:g}", field="--link-margin"
             )
-        collision = scene.settings.get("collision") or CollisionSettings()
-        settings = dict(scene.settings)
-        settings["collision"] = replace(collision, link_margin=args.link_margin * scene.scale)
-        scene = replace(scene, settings=settings)
+        collision = replace(scene.collision, link_margin=args.link_margin * scene.scale)
+        scene = replace(scene, collision=collision)
     viewer = None
     if args.viz or args.viz_live or args.zmq_url:
         from swarmplan import viz
@@ -186,13 +107,13 @@ def run(args: argparse.Namespace) -> int:
         if args.json:
             sys.stdout.write(paths["plan"].read_text(encoding="utf-8"))
         else:
-            print(_summary(result, paths))
+            print(summary(result, paths))
         if live is not None:
             live.flush()
         if viewer is not None or args.html:
             from swarmplan import viz
 
-            replay = viz.load_plan_replay(paths["plan"])
+            replay = viz.PlanReplay.from_plan(result)
             if viewer is None:
                 viewer = viz.Viewer.start()
             viz.show_plan(viewer, replay)

@@ -19,8 +19,10 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from swarmplan.commands.common import format_table
+from swarmplan.commands.common import seed_arg
 from swarmplan.errors import InputError
+from swarmplan.ik.tables import format_table
+from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.study import (
     PAPER_RESULTS_MM,
@@ -33,7 +35,7 @@ from swarmplan.study import (
     study_specs,
     summarise,
 )
-from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, TourProblem, solve_exact
+from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, solve_exact
 from swarmplan.tour.maco import PRESETS
 
 RUNS_FILE = "runs.jsonl"
@@ -57,7 +59,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--preset", choices=PRESETS, default="paper", help="MACO preset (paper)")
     p.add_argument("--iterations", type=int, metavar="N", help="iterations per run")
     p.add_argument("--ants", type=int, metavar="N", help="ants per iteration")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="base seed (default 0)")
+    p.add_argument("--seed", type=seed_arg, default=0, metavar="S", help="base seed (default 0)")
     p.add_argument(
         "--random-params",
         action="store_true",
@@ -131,8 +133,6 @@ def run(args: argparse.Namespace) -> int:
     groups = _parse_groups(args.groups)
     if args.runs < 1:
         raise InputError(f"expected at least 1 run, got {args.runs}", field="--runs")
-    if args.seed < 0:
-        raise InputError(f"expected a non-negative integer, got {args.seed}", field="--seed")
     for name in ("iterations", "ants"):
         value = getattr(args, name)
         if value is not None and value < 1:
@@ -140,7 +140,7 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     scale, unit = scene.scale, scene.units
     settings = MacoSettings.preset(args.preset, iterations=args.iterations, ants=args.ants)
-    problem = TourProblem.from_scene(scene)
+    problem = tour_problem(scene)
     problem.check_feasible()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from swarmplan.dh import load_dh_table, urdf_string
+from swarmplan.robot.dh import load_dh_table, urdf_string
 
 
 def register(sub: argparse._SubParsersAction) -> None:

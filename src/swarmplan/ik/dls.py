@@ -16,8 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarmplan.ik.problem import IKProblem
-from swarmplan.ik.qpso import make_result
-from swarmplan.ik.refine import Kinematics
 from swarmplan.ik.result import IKResult
 
 
@@ -45,7 +43,7 @@ class DLSSettings:
     fast = paper
 
 
-def _dls(kin: Kinematics, problem: IKProblem, q0: np.ndarray, s: DLSSettings):
+def _dls(problem: IKProblem, q0: np.ndarray, s: DLSSettings):
     lo, hi, t = problem.lower, problem.upper, problem.target
     goal = 1e-2 * problem.tolerance
     q = np.clip(q0, lo, hi)
@@ -53,7 +51,7 @@ def _dls(kin: Kinematics, problem: IKProblem, q0: np.ndarray, s: DLSSettings):
     err = np.inf
     steps = 0
     for steps in range(1, s.max_steps + 1):  # noqa: B007 (steps is reported)
-        p, J = kin.position_jacobian(q)
+        p, J = problem.robot.fk_jacobian(q)
         e = t - p
         err = float(np.linalg.norm(e))
         if err <= goal:
@@ -64,7 +62,7 @@ def _dls(kin: Kinematics, problem: IKProblem, q0: np.ndarray, s: DLSSettings):
             dq *= s.max_step / norm
         q = np.clip(q + dq, lo, hi)
     else:
-        err = float(np.linalg.norm(t - kin.position_jacobian(q)[0]))
+        err = float(np.linalg.norm(t - problem.robot.fk_jacobian(q)[0]))
     return q, err, steps
 
 
@@ -84,13 +82,12 @@ def solve_dls(
     started = time.perf_counter()
     settings = settings or DLSSettings()
     rng = np.random.default_rng(rng)
-    kin = Kinematics(problem)
     best_q, best_err, total, starts, first_err = None, np.inf, 0, 0, None
     q0 = problem.previous
     for k in range(settings.restarts + 1):
         if k > 0:
             q0 = problem.sample(rng, 1)[0]
-        q, err, steps = _dls(kin, problem, q0, settings)
+        q, err, steps = _dls(problem, q0, settings)
         starts += 1
         total += steps
         if first_err is None:
@@ -99,4 +96,6 @@ def solve_dls(
             best_q, best_err = q, err
         if err <= problem.tolerance:
             break
-    return make_result("dls", problem, best_q, float(first_err), total, 0, [], starts, started)
+    return IKResult.from_configuration(
+        "dls", problem, best_q, float(first_err), total, 0, [], starts, started
+    )

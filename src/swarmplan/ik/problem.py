@@ -35,9 +35,27 @@ from swarmplan.robot import Robot
 
 MovementNorm = Literal["l1", "l2"]
 ClearanceFn = Callable[[np.ndarray], np.ndarray]
+"""Whole-arm clearance of configurations: ``Q (N, nq) -> (N,)`` [m] (negative: penetration)."""
 
 DEFAULT_TOLERANCE = 1e-9
 """Position tolerance that counts as reached [m] (1e-6 mm)."""
+
+
+@dataclass(frozen=True)
+class IKCost:
+    """The cost of Eq. 5 and what counts as reached, shared by every target of a sequence.
+
+    Attributes:
+        movement_weight: ``w`` of Eq. 5 [cost per rad].
+        movement_norm: ``"l1"`` (Σ|Δθ|, the paper) or ``"l2"``.
+        joint_weights: Per-joint factors on |Δθ_i| (``None``: all 1).
+        tolerance: Position error counted as reached [m].
+    """
+
+    movement_weight: float = 10.0
+    movement_norm: MovementNorm = "l1"
+    joint_weights: tuple[float, ...] | None = None
+    tolerance: float = DEFAULT_TOLERANCE
 
 
 @dataclass(frozen=True)

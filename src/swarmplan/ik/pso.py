@@ -16,9 +16,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from swarmplan.ik.problem import IKProblem
-from swarmplan.ik.qpso import finish, initial_swarm, swarm_best_first, update_bests
 from swarmplan.ik.refine import RefineSettings
 from swarmplan.ik.result import IKResult
+from swarmplan.ik.swarm import Swarm, initial_swarm
 
 
 @dataclass(frozen=True)
@@ -81,15 +81,10 @@ def solve_pso(
     vmax = settings.vmax_fraction * (hi - lo)
     X = initial_swarm(problem, n, rng, settings.include_previous)
     V = rng.uniform(-vmax, vmax, size=(n, nq))
-    cost, _ = problem.evaluate(X)
-    pbest, pbest_cost = X.copy(), cost.copy()
-    g = int(np.argmin(pbest_cost))
-    gbest = pbest[g].copy()
-    history: list[float] = []
-    evaluations = n
-    stall = 0
+    swarm = Swarm(problem, X, settings.resolution, settings.patience)
     for _ in range(max(int(settings.iterations), 0)):
         r1, r2 = rng.random((n, nq)), rng.random((n, nq))
+        pbest, gbest = swarm.pbest, swarm.gbest
         V = (
             settings.inertia * V
             + settings.cognitive * r1 * (pbest - X)
@@ -100,21 +95,6 @@ def solve_pso(
         out = np.less(X, lo) | np.greater(X, hi)
         X = np.clip(X, lo, hi)
         V[out] = 0.0
-        cost, _ = problem.evaluate(X)
-        evaluations += n
-        gbest, best_cost, moved = update_bests(X, cost, pbest, pbest_cost, gbest)
-        history.append(best_cost)
-        stall = stall + 1 if moved < settings.resolution else 0
-        if stall >= settings.patience:
+        if swarm.update(X):
             break
-    return finish(
-        "pso",
-        problem,
-        gbest,
-        swarm_best_first(pbest, pbest_cost),
-        history,
-        evaluations,
-        settings.refine,
-        rng,
-        started,
-    )
+    return swarm.finish("pso", settings.refine, rng, started)

@@ -31,8 +31,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from swarmplan.ik.problem import IKProblem
-from swarmplan.ik.refine import RefineSettings, refine
+from swarmplan.ik.refine import RefineSettings
 from swarmplan.ik.result import IKResult
+from swarmplan.ik.swarm import Swarm, initial_swarm
 
 _BELOW_ONE = 1.0 - 2.0**-53  # keeps u = 1 − |2w − 1| > 0 when w = 0
 
@@ -78,93 +79,6 @@ class QPSOSettings:
         return replace(self, refine=replace(self.refine, **changes))
 
 
-def swarm_best_first(pbest: np.ndarray, pbest_cost: np.ndarray) -> np.ndarray:
-    """Personal bests sorted by cost (best first), as refinement candidates."""
-    return pbest[np.argsort(pbest_cost, kind="stable")]
-
-
-def update_bests(
-    X: np.ndarray, cost: np.ndarray, pbest: np.ndarray, pbest_cost: np.ndarray, gbest: np.ndarray
-) -> tuple[np.ndarray, float, float]:
-    """Fold a swarm's new positions into the personal bests (in place).
-
-    Returns:
-        The new global best configuration, its cost, and how far it moved from ``gbest``
-        (largest joint change [rad or m]: the stop test compares it with the encoder resolution).
-    """
-    better = cost < pbest_cost
-    pbest[better] = X[better]
-    pbest_cost[better] = cost[better]
-    g = int(np.argmin(pbest_cost))
-    moved = float(np.max(np.abs(pbest[g] - gbest)))
-    return pbest[g].copy(), float(pbest_cost[g]), moved
-
-
-def initial_swarm(problem: IKProblem, n: int, rng: np.random.Generator, include_previous: bool):
-    """``n`` particles uniform inside the limits, the first at the previous configuration."""
-    X = problem.sample(rng, n)
-    if include_previous and n > 0:
-        X[0] = problem.previous
-    return X
-
-
-def finish(
-    solver: str,
-    problem: IKProblem,
-    gbest: np.ndarray,
-    candidates: np.ndarray,
-    history: list[float],
-    evaluations: int,
-    refine_settings: RefineSettings,
-    rng: np.random.Generator,
-    started: float,
-) -> IKResult:
-    """Refine a swarm's answer and package the frozen result (shared by QPSO and PSO)."""
-    error_before = float(problem.errors(gbest[None])[0])
-    if refine_settings.enabled:
-        refined = refine(problem, candidates, rng, refine_settings)
-        q, starts = refined.q, refined.starts
-    else:
-        q, starts = gbest, 0
-    return make_result(
-        solver, problem, q, error_before, len(history), evaluations, history, starts, started
-    )
-
-
-def make_result(
-    solver: str,
-    problem: IKProblem,
-    q: np.ndarray,
-    error_before: float,
-    iterations: int,
-    evaluations: int,
-    history: list[float],
-    starts: int,
-    started: float,
-) -> IKResult:
-    """Package a configuration as an :class:`IKResult` (error, movement and cost recomputed)."""
-    q = np.clip(np.asarray(q, dtype=float), problem.lower, problem.upper)
-    position = problem.robot.fk_batch(q[None])[0]
-    error = float(np.linalg.norm(position - problem.target))
-    return IKResult(
-        solver=solver,
-        q=q,
-        position=position,
-        target=problem.target.copy(),
-        error=error,
-        error_unit=error / problem.unit_scale,
-        error_before_refinement=error_before,
-        movement=float(np.abs(q - problem.previous).sum()),
-        cost=float(problem.cost(q[None])[0]),
-        reached=error <= problem.tolerance,
-        iterations=iterations,
-        evaluations=evaluations,
-        history=np.asarray(history, dtype=float),
-        starts=starts,
-        time=time.perf_counter() - started,
-    )
-
-
 def solve_qpso(
     problem: IKProblem,
     settings: QPSOSettings | None = None,
@@ -188,13 +102,7 @@ def solve_qpso(
     rng = np.random.default_rng(rng)
     n, nq = max(int(settings.particles), 1), problem.nq
     X = initial_swarm(problem, n, rng, settings.include_previous)
-    cost, _ = problem.evaluate(X)
-    pbest, pbest_cost = X.copy(), cost.copy()
-    g = int(np.argmin(pbest_cost))
-    gbest = pbest[g].copy()
-    history: list[float] = []
-    evaluations = n
-    stall = 0
+    swarm = Swarm(problem, X, settings.resolution, settings.patience)
     total = max(int(settings.iterations), 0)
     for it in range(total):
         if settings.alpha_end is None or total <= 1:
@@ -202,6 +110,7 @@ def solve_qpso(
         else:
             alpha = settings.alpha + (settings.alpha_end - settings.alpha) * it / (total - 1)
         phi, w = rng.random((2, n, nq))
+        pbest, gbest = swarm.pbest, swarm.gbest
         p = pbest + (1.0 - phi) * (gbest - pbest)  # φ·pbest + (1 − φ)·gbest
         mbest = pbest.mean(axis=0)
         # One uniform w gives both the sign (k ≥ 0.5 of Eq. 19–20) and an independent
@@ -210,23 +119,9 @@ def solve_qpso(
         step = alpha * np.abs(mbest - X) * -np.log1p(-np.minimum(np.abs(v), _BELOW_ONE))
         X = p + np.copysign(step, v)
         X = problem.keep_inside(X, settings.bounds)
-        cost, _ = problem.evaluate(X)
-        evaluations += n
-        gbest, best_cost, moved = update_bests(X, cost, pbest, pbest_cost, gbest)
-        history.append(best_cost)
+        stop = swarm.update(X)
         if swarm_progress is not None:
             swarm_progress(it, X)
-        stall = stall + 1 if moved < settings.resolution else 0
-        if stall >= settings.patience:
+        if stop:
             break
-    return finish(
-        "qpso",
-        problem,
-        gbest,
-        swarm_best_first(pbest, pbest_cost),
-        history,
-        evaluations,
-        settings.refine,
-        rng,
-        started,
-    )
+    return swarm.finish("qpso", settings.refine, rng, started)

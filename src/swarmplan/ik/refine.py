@@ -26,7 +26,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from swarmplan.ik.problem import IKProblem
 
@@ -82,32 +81,17 @@ class Refined:
     steps: int
 
 
-class Kinematics:
-    """End-effector position and position Jacobian from one Pinocchio call (own data)."""
-
-    def __init__(self, problem: IKProblem) -> None:
-        self.model = problem.robot.model
-        self.data = self.model.createData()
-        self.frame = problem.robot.ee_frame_id
-
-    def position_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Return ``(p (3,) [m], J (3, nq) [m/rad])`` in world axes."""
-        J = pin.computeFrameJacobian(self.model, self.data, q, self.frame, pin.LOCAL_WORLD_ALIGNED)
-        return self.data.oMf[self.frame].translation.copy(), J[:3].copy()
-
-
 def _damped_step(J: np.ndarray, e: np.ndarray, mu: float) -> np.ndarray:
     return J.T @ np.linalg.solve(J @ J.T + mu * np.eye(3), e)
 
 
 def project(
-    kin: Kinematics, problem: IKProblem, q0: np.ndarray, max_steps: int = 60, goal: float = 0.0
+    problem: IKProblem, q0: np.ndarray, max_steps: int = 60, goal: float = 0.0
 ) -> tuple[np.ndarray, float, int]:
     """Levenberg–Marquardt on the position error, inside the joint limits.
 
     Args:
-        kin: Kinematics of the problem's robot.
-        problem: The problem (target, limits).
+        problem: The problem (robot, target, limits).
         q0: Start configuration (clipped to the limits).
         max_steps: Step cap.
         goal: Stop once the error is at most this [m].
@@ -117,7 +101,7 @@ def project(
     """
     lo, hi, t = problem.lower, problem.upper, problem.target
     q = np.clip(np.asarray(q0, dtype=float), lo, hi)
-    p, J = kin.position_jacobian(q)
+    p, J = problem.robot.fk_jacobian(q)
     e = t - p
     err = float(np.linalg.norm(e))
     mu = 1e-6
@@ -135,7 +119,7 @@ def project(
         if norm > 1.0:
             dq *= 1.0 / norm
         qn = np.clip(q + dq, lo, hi)
-        pn, Jn = kin.position_jacobian(qn)
+        pn, Jn = problem.robot.fk_jacobian(qn)
         en = t - pn
         errn = float(np.linalg.norm(en))
         if errn < err:
@@ -148,11 +132,10 @@ def project(
     return q, err, steps
 
 
-def polish(kin: Kinematics, problem: IKProblem, q0: np.ndarray, max_iterations: int) -> np.ndarray:
+def polish(problem: IKProblem, q0: np.ndarray, max_iterations: int) -> np.ndarray:
     """Minimum movement on the target's solution manifold near ``q0`` (SLSQP).
 
     Args:
-        kin: Kinematics of the problem's robot.
         problem: The problem (target, previous configuration, weights, norm, limits).
         q0: A configuration that already reaches the target.
         max_iterations: SLSQP iteration cap.
@@ -168,10 +151,10 @@ def polish(kin: Kinematics, problem: IKProblem, q0: np.ndarray, max_iterations: 
     eye = np.eye(n)
 
     def position(x: np.ndarray) -> np.ndarray:
-        return (kin.position_jacobian(x[:n])[0] - t) / s
+        return (problem.robot.fk_jacobian(x[:n])[0] - t) / s
 
     def position_jac(x: np.ndarray) -> np.ndarray:
-        J = kin.position_jacobian(x[:n])[1] / s
+        J = problem.robot.fk_jacobian(x[:n])[1] / s
         return np.hstack([J, np.zeros((3, x.size - n))])
 
     constraints: list[dict] = [{"type": "eq", "fun": position, "jac": position_jac}]
@@ -255,7 +238,6 @@ def refine(
     Returns:
         The refined configuration; ``reached`` is ``False`` when no start converged.
     """
-    kin = Kinematics(problem)
     goal = settings.goal_factor * problem.tolerance
     starts = list(np.atleast_2d(candidates)[: settings.max_starts])
     if not starts and settings.restarts <= 0:
@@ -276,7 +258,7 @@ def refine(
             break
         used += 1
         tried_previous |= bool(np.array_equal(q0, problem.previous))
-        q, err, steps = project(kin, problem, q0, settings.max_steps, goal)
+        q, err, steps = project(problem, q0, settings.max_steps, goal)
         total_steps += steps
         if err < best_err:
             best_q, best_err = q, err
@@ -289,17 +271,17 @@ def refine(
     if not solutions:
         return Refined(best_q, float(best_err), False, used, total_steps)
     if settings.from_previous and not tried_previous:
-        q, err, steps = project(kin, problem, problem.previous, settings.max_steps, goal)
+        q, err, steps = project(problem, problem.previous, settings.max_steps, goal)
         total_steps += steps
         used += 1
         if err <= problem.tolerance and _clear_enough(problem, q):
             solutions.append(q)
     best_q, best_err, best_move = None, np.inf, np.inf
     for q in solutions:
-        err = float(np.linalg.norm(problem.target - kin.position_jacobian(q)[0]))
+        err = float(np.linalg.norm(problem.target - problem.robot.fk_jacobian(q)[0]))
         if settings.minimize_movement:
-            q_pol = polish(kin, problem, q, settings.polish_iterations)
-            q_pol, err_pol, steps = project(kin, problem, q_pol, settings.max_steps, goal)
+            q_pol = polish(problem, q, settings.polish_iterations)
+            q_pol, err_pol, steps = project(problem, q_pol, settings.max_steps, goal)
             total_steps += steps
             if (
                 err_pol <= problem.tolerance

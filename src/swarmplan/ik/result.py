@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from swarmplan.ik.problem import IKProblem
 
 
 @dataclass(frozen=True)
@@ -51,3 +56,50 @@ class IKResult:
     def movement_deg(self) -> float:
         """Σ|Δθ| [deg] (revolute joints)."""
         return float(np.rad2deg(self.movement))
+
+    @classmethod
+    def from_configuration(
+        cls,
+        solver: str,
+        problem: IKProblem,
+        q: np.ndarray,
+        error_before: float,
+        iterations: int,
+        evaluations: int,
+        history: list[float],
+        starts: int,
+        started: float,
+    ) -> IKResult:
+        """Package a configuration as a result: error, movement and cost recomputed at ``q``.
+
+        Args:
+            solver: The solver's name.
+            problem: The problem solved.
+            q: The configuration (clipped to the problem's limits) [rad or m].
+            error_before: Position error before the local refinement [m].
+            iterations: Swarm iterations (DLS: steps).
+            evaluations: Configurations evaluated by the swarm.
+            history: Best cost after each iteration.
+            starts: Local-refinement starts used.
+            started: ``time.perf_counter()`` when the solve began [s].
+        """
+        q = np.clip(np.asarray(q, dtype=float), problem.lower, problem.upper)
+        position = problem.robot.fk_batch(q[None])[0]
+        error = float(np.linalg.norm(position - problem.target))
+        return cls(
+            solver=solver,
+            q=q,
+            position=position,
+            target=problem.target.copy(),
+            error=error,
+            error_unit=error / problem.unit_scale,
+            error_before_refinement=error_before,
+            movement=float(np.abs(q - problem.previous).sum()),
+            cost=float(problem.cost(q[None])[0]),
+            reached=error <= problem.tolerance,
+            iterations=iterations,
+            evaluations=evaluations,
+            history=np.asarray(history, dtype=float),
+            starts=starts,
+            time=time.perf_counter() - started,
+        )

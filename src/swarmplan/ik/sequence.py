@@ -1,7 +1,7 @@
 """`solve_sequence`: chain IK solves through targets in order, each from the previous solution.
 
 Decisions: target ``k`` of the sequence is solved from the configuration reached at target
-``k − 1`` (the start for the first) with seed ``settings.seed + k``. A target that no start
+``k − 1`` (the start for the first) with seed ``seed + k``. A target that no start
 reaches to the tolerance (outside the workspace, or reachable only outside the joint limits) is
 reported *unreachable* with its residual distance; the arm is taken not to move for it, so the
 next target is solved from the last reached configuration and the unreachable step's movement is
@@ -18,12 +18,17 @@ import numpy as np
 
 from swarmplan.errors import InputError
 from swarmplan.ik.dls import DLSSettings, solve_dls
-from swarmplan.ik.problem import ClearanceFn, IKProblem
+from swarmplan.ik.problem import ClearanceFn, IKCost, IKProblem
 from swarmplan.ik.pso import PSOSettings, solve_pso
 from swarmplan.ik.qpso import QPSOSettings, solve_qpso
 from swarmplan.ik.result import IKResult
-from swarmplan.ik.settings import IKSettings
 from swarmplan.robot import Robot
+
+SolverSettings = QPSOSettings | PSOSettings | DLSSettings
+"""Any IK solver's settings; the type selects the solver."""
+
+
+_SOLVER_NAMES = {QPSOSettings: "qpso", PSOSettings: "pso", DLSSettings: "dls"}
 
 
 @dataclass(frozen=True)
@@ -83,7 +88,7 @@ class SequenceResult:
 
 def solve(
     problem: IKProblem,
-    settings: IKSettings | QPSOSettings | PSOSettings | DLSSettings,
+    settings: SolverSettings,
     rng: np.random.Generator | int = 0,
     swarm_progress: Callable[[int, np.ndarray], None] | None = None,
 ) -> IKResult:
@@ -91,8 +96,6 @@ def solve(
 
     ``swarm_progress(iteration, X)`` receives QPSO's swarm after each iteration (viewers only).
     """
-    if isinstance(settings, IKSettings):
-        settings = settings.solver_settings()
     if isinstance(settings, QPSOSettings):
         return solve_qpso(problem, settings, rng, swarm_progress)
     if isinstance(settings, PSOSettings):
@@ -104,7 +107,9 @@ def solve_sequence(
     robot: Robot,
     targets_in_order: np.ndarray,
     start: np.ndarray,
-    settings: IKSettings | None = None,
+    solver: SolverSettings | None = None,
+    cost: IKCost | None = None,
+    seed: int = 0,
     *,
     indices: list[int] | None = None,
     unit_scale: float = 1e-3,
@@ -119,7 +124,9 @@ def solve_sequence(
         robot: The arm.
         targets_in_order: Targets in visiting order, shape (n, 3) [m].
         start: Start configuration, shape (nq,) [rad or m]; must lie inside the limits.
-        settings: Solver and cost settings (default: QPSO, ``paper`` preset).
+        solver: The solver's settings (default: QPSO, :meth:`QPSOSettings.paper`).
+        cost: The cost of Eq. 5 and the tolerance (default: the paper's).
+        seed: Base seed; target ``k`` uses ``seed + k``.
         indices: Each target's index for reporting (default ``0 … n−1``).
         unit_scale: Metres per length unit of the error term (1e-3: mm).
         clearance: Optional whole-arm clearance callable ``Q (N, nq) -> (N,)`` [m].
@@ -135,7 +142,8 @@ def solve_sequence(
         InputError: If the start is outside the joint limits or the targets are malformed.
     """
     started = time.perf_counter()
-    settings = settings or IKSettings()
+    solver = solver or QPSOSettings.paper()
+    cost = cost or IKCost()
     targets = np.asarray(targets_in_order, dtype=float)
     if targets.ndim != 2 or targets.shape[1] != 3 or not np.all(np.isfinite(targets)):
         raise InputError(f"targets must be finite (n, 3) points, got shape {targets.shape}")
@@ -147,9 +155,8 @@ def solve_sequence(
         # IKProblem.build names the joint and its limits.
         IKProblem.build(robot, np.zeros(3), q0)
         raise InputError("start configuration is outside the joint limits", field="start")
-    solver_settings = settings.solver_settings()
     revolute = np.array([k == "revolute" for k in robot.joint_kinds])
-    weights = None if settings.joint_weights is None else np.asarray(settings.joint_weights)
+    weights = None if cost.joint_weights is None else np.asarray(cost.joint_weights)
     if weights is not None and weights.shape != (robot.nq,):
         raise InputError(
             f"joint_weights has {weights.size} values, the robot has {robot.nq} joints",
@@ -165,15 +172,15 @@ def solve_sequence(
             target,
             current,
             unit_scale=unit_scale,
-            movement_weight=settings.movement_weight,
-            movement_norm=settings.movement_norm,
+            movement_weight=cost.movement_weight,
+            movement_norm=cost.movement_norm,
             joint_weights=weights,
-            tolerance=settings.tolerance,
+            tolerance=cost.tolerance,
             clearance=clearance,
             clearance_margin=clearance_margin,
         )
         on_swarm = None if swarm_progress is None else (lambda _, X, k=k: swarm_progress(k, X))
-        result = solve(problem, solver_settings, settings.seed + k, on_swarm)
+        result = solve(problem, solver, seed + k, on_swarm)
         movement = float(np.rad2deg(np.abs(result.q - current)[revolute].sum()))
         step = SequenceStep(i, current.copy(), result, movement, not result.reached)
         steps.append(step)
@@ -185,7 +192,7 @@ def solve_sequence(
         if progress is not None:
             progress(k, result)
     return SequenceResult(
-        solver=settings.solver,
+        solver=_SOLVER_NAMES[type(solver)],
         start=q0,
         steps=tuple(steps),
         total_movement_deg=total,

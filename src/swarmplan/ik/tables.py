@@ -18,12 +18,6 @@ from swarmplan.ik.sequence import SequenceResult
 from swarmplan.robot import Robot
 
 
-def _display_factors(robot: Robot, scale: float) -> np.ndarray:
-    return np.array(
-        [np.rad2deg(1.0) if k == "revolute" else 1.0 / scale for k in robot.joint_kinds]
-    )
-
-
 def _deg(v: float) -> str:
     """Three decimals, without a ``-0.000``."""
     return f"{round(float(v), 3) + 0.0:.3f}"
@@ -40,7 +34,7 @@ def table2_rows(seq: SequenceResult, robot: Robot, scale: float = 1e-3) -> list[
     Returns:
         Rows ``[label, target index, value_1 … value_nq, Σ|Δθ| or "", status]`` as strings.
     """
-    f = _display_factors(robot, scale)
+    f = robot.display_factors(scale)
     rows = [["Initial", "", *[_deg(v) for v in seq.start * f], "", ""]]
     for k, step in enumerate(seq.steps, start=1):
         delta = (step.result.q - step.start) * f
@@ -104,9 +98,9 @@ def table3_csv(seq: SequenceResult, scale: float = 1e-3, unit: str = "mm") -> st
     return to_csv(table3_headers(unit), table3_rows(seq, scale))
 
 
-def format_text(headers: list[str], rows: list[list[str]]) -> str:
-    """An aligned plain-text table."""
-    cells = [headers, *rows]
+def format_table(headers: list, rows: list[list]) -> str:
+    """An aligned plain-text table (cells converted with ``str``; right-aligned columns)."""
+    cells = [[str(h) for h in headers]] + [[str(c) for c in row] for row in rows]
     widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
     lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
@@ -115,12 +109,12 @@ def format_text(headers: list[str], rows: list[list[str]]) -> str:
 
 def format_table2(seq: SequenceResult, robot: Robot, scale: float = 1e-3) -> str:
     """Table 2 as aligned text."""
-    return format_text(table2_headers(robot), table2_rows(seq, robot, scale))
+    return format_table(table2_headers(robot), table2_rows(seq, robot, scale))
 
 
 def format_table3(seq: SequenceResult, scale: float = 1e-3, unit: str = "mm") -> str:
     """Table 3 as aligned text."""
-    return format_text(table3_headers(unit), table3_rows(seq, scale))
+    return format_table(table3_headers(unit), table3_rows(seq, scale))
 
 
 def total_movement_deg(configurations_deg: np.ndarray) -> float:

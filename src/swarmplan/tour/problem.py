@@ -13,14 +13,10 @@ Decisions:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from swarmplan.errors import InfeasibleError, InputError
-
-if TYPE_CHECKING:
-    from swarmplan.scene import Scene
 
 
 @dataclass(frozen=True)
@@ -71,19 +67,6 @@ class TourProblem:
             object.__setattr__(self, "points", p)
         names = tuple(self.names) or tuple(f"target {i}" for i in range(n))
         object.__setattr__(self, "names", names)
-
-    @classmethod
-    def from_scene(cls, scene: Scene) -> TourProblem:
-        """Build the problem of a scene from the collision checker's distance matrix."""
-        from swarmplan.collision import distance_matrix
-
-        matrix = distance_matrix(scene)
-        return cls(
-            np.asarray(matrix.lengths, dtype=float),
-            closed=scene.closed,
-            first=scene.first,
-            points=scene.targets,
-        )
 
     @classmethod
     def from_points(

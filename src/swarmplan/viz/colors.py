@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from swarmplan.dh import ROBOT_RGBA
+from swarmplan.robot.dh import ROBOT_RGBA
 
 ROBOT_RGB = tuple(ROBOT_RGBA[:3])
 """The Table-1 arm's links (orange, from its URDF materials)."""

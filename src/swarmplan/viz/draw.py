@@ -27,9 +27,8 @@ import numpy as np
 import pinocchio as pin
 from pinocchio.visualize import MeshcatVisualizer
 
-from swarmplan.obstacle_shapes import Cylinder, Obstacle
 from swarmplan.robot import Robot
-from swarmplan.scene import Scene
+from swarmplan.scene import Cylinder, Obstacle, Scene
 from swarmplan.viz.colors import (
     APPROACH_RGB,
     BACKGROUND_BOTTOM_RGB,

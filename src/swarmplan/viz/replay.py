@@ -1,8 +1,11 @@
-"""Replay a saved ``plan.json`` in the viewer: its scene, tour and the whole motion as animation.
+"""Replay a plan in the viewer: its scene, tour and the whole motion as animation.
 
-The reader takes only what the viewer needs and ignores other keys, so it keeps working as the
-plan format grows. The scene is reloaded from ``scene_file`` (relative to the plan's folder, or
-absolute) for the robot and the obstacles; the plan's joint names must match that robot's.
+A :class:`PlanReplay` comes from a plan in memory (:meth:`PlanReplay.from_plan`, what
+``swarmplan plan --viz`` shows) or from a saved ``plan.json`` (:func:`load_plan_replay`, what
+``swarmplan view`` shows). The reader takes only what the viewer needs and ignores other keys,
+so it keeps working as the plan format grows. The scene is reloaded from ``scene_file``
+(relative to the plan's folder, or absolute) for the robot and the obstacles; the plan's joint
+names must match that robot's.
 """
 
 from __future__ import annotations
@@ -14,8 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.errors import InputError
-from swarmplan.fields import Fields
+from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
+from swarmplan.scene.fields import Fields
 from swarmplan.viz.animation import AnimationSummary, animate, keyframe_indices
 from swarmplan.viz.draw import ROOT, polyline, show_scene, show_tour
 from swarmplan.viz.viewer import Viewer
@@ -46,20 +50,32 @@ class PlanReplay:
     """What the viewer replays from a plan file.
 
     Attributes:
-        path: The plan file.
-        scene: The scene reloaded from the plan's ``scene_file``.
+        path: The plan file (``None`` for a plan in memory).
+        scene: The plan's scene (reloaded from ``scene_file`` for a plan file).
         order: Target indices in tour order.
         closed: Whether the tour returns to its first target.
         start: Start configuration [rad or m].
         motions: The motions in execution order.
     """
 
-    path: Path
+    path: Path | None
     scene: Scene
     order: tuple[int, ...]
     closed: bool
     start: np.ndarray
     motions: tuple[MotionReplay, ...]
+
+    @classmethod
+    def from_plan(cls, plan: Plan) -> PlanReplay:
+        """The replay of a plan in memory (no file round trip)."""
+        motions = tuple(
+            MotionReplay(
+                "start" if m.start is None else m.start, m.end, np.asarray(m.waypoints), m.clear
+            )
+            for m in plan.motions
+        )
+        scene = plan.scene
+        return cls(None, scene, plan.order, scene.tour.closed, scene.start.copy(), motions)
 
     def waypoints(self) -> tuple[np.ndarray, np.ndarray]:
         """All motions joined, shape (M, nq) [rad or m], and the index where each motion ends.
@@ -80,13 +96,6 @@ class PlanReplay:
         if not parts:
             return self.start.reshape(1, -1).copy(), np.zeros(0, dtype=int)
         return np.vstack(parts), np.asarray(ends, dtype=int)
-
-
-def _joint_factors(scene: Scene) -> np.ndarray:
-    """File value → SI per joint: degrees → rad (revolute), scene unit → m (prismatic)."""
-    return np.array(
-        [np.deg2rad(1.0) if k == "revolute" else scene.scale for k in scene.robot.joint_kinds]
-    )
 
 
 def load_plan_replay(path: str | Path) -> PlanReplay:
@@ -119,7 +128,7 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
             "robot.joints",
             f"joints {joints} do not match the scene's robot ({', '.join(robot.joint_names)})",
         )
-    factors = _joint_factors(scene)
+    factors = robot.si_factors(scene.scale)  # degrees (or the scene unit) → SI
     n = len(scene.targets)
     tour = fields.sub("tour")
     order = [int(v) for v in tour.vector("order")]
@@ -148,7 +157,7 @@ def show_plan(
 
     Args:
         viewer: The viewer.
-        replay: The plan (see :func:`load_plan_replay`).
+        replay: The plan (:meth:`PlanReplay.from_plan` or :func:`load_plan_replay`).
         fps: Keyframes per second of playback [1/s].
         max_frames: Thin the waypoints to about this many keyframes (each motion's last
             waypoint, i.e. each target configuration, is kept).

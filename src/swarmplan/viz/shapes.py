@@ -11,8 +11,15 @@ from dataclasses import dataclass
 import meshcat.geometry as mg
 import numpy as np
 
-from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Obstacle, Sphere
-from swarmplan.obstacles import load_mesh, obstacle_transform
+from swarmplan.scene.shapes import (
+    Box,
+    Cylinder,
+    Mesh,
+    Obstacle,
+    Sphere,
+    load_mesh,
+    obstacle_transform,
+)
 
 _Y_TO_Z = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
 """Rotation taking three.js' cylinder axis (local y) to world z: R e_y = e_z."""
@@ -34,8 +41,8 @@ class ShapeGeometry:
 def obstacle_geometry(obstacle: Obstacle, index: int = 0) -> ShapeGeometry:
     """The meshcat geometry and world pose of one obstacle.
 
-    The pose and the mesh come from :mod:`swarmplan.obstacles`, the one place that builds the
-    obstacles the collision checks use, so the viewer draws them exactly where they are checked.
+    The pose and the mesh come from :mod:`swarmplan.scene.shapes`, the one place that places
+    the obstacles the collision checks build, so the viewer draws them where they are checked.
 
     Args:
         obstacle: The scene shape.

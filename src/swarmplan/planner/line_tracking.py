@@ -24,14 +24,12 @@ end effector leaves the line between waypoints by far less than a micrometre
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
+from swarmplan.ik import ClearanceFn
 from swarmplan.robot import Robot
-
-ClearanceFn = Callable[[np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True)

@@ -41,8 +41,9 @@ import numpy as np
 import yourdfpy
 
 from swarmplan.errors import RobotError
-from swarmplan.fields import Fields, read_toml
-from swarmplan.units import METRES_PER_UNIT
+from swarmplan.geometry import homogeneous, rotation_from_rpy
+from swarmplan.scene.fields import Fields, read_toml
+from swarmplan.scene.units import METRES_PER_UNIT
 
 ROBOT_RGBA = (1.0, 0.55, 0.0, 1.0)
 """Colour of the arm's links (orange); the browser test looks for it."""
@@ -187,25 +188,8 @@ def load_dh_table(path: str | Path) -> DHTable:
 
 
 def _origin(xyz: tuple[float, float, float], rpy: tuple[float, float, float] = (0, 0, 0)):
-    T = np.eye(4)
-    roll, pitch, yaw = rpy
-    cr, sr, cp, sp, cy, sy = (
-        np.cos(roll),
-        np.sin(roll),
-        np.cos(pitch),
-        np.sin(pitch),
-        np.cos(yaw),
-        np.sin(yaw),
-    )
-    T[:3, :3] = np.array(
-        [
-            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-            [-sp, cp * sr, cp * cr],
-        ]
-    )
-    T[:3, 3] = xyz
-    return T
+    """The 4×4 URDF origin of ``xyz`` [m] and roll-pitch-yaw ``rpy`` [rad]."""
+    return homogeneous(rotation_from_rpy(rpy), xyz)
 
 
 def _shape(name: str, origin: np.ndarray, geometry: yourdfpy.Geometry, material: str):

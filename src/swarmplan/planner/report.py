@@ -1,4 +1,6 @@
-"""Write a :class:`~swarmplan.plan.Plan`: plan.json, the paper-style tables, convergence plots.
+"""Report a plan: its problems, the terminal summary, plan.json, tables and convergence plots.
+
+The tables are shaped like the paper's Tables 2 and 3, the plots like its Figures 3 and 7.
 
 Lengths are written in the scene's unit, joint values in degrees (prismatic joints in the scene's
 unit). The plan.json schema is documented in the README ("plan.json").
@@ -14,10 +16,57 @@ from typing import Any
 
 import numpy as np
 
-from swarmplan.ik.tables import table2_csv, table3_csv
-from swarmplan.plan import Plan
+from swarmplan.collision import ArmChecker, ConfigsCheck
+from swarmplan.ik import SequenceResult
+from swarmplan.ik.tables import format_table, table2_csv, table3_csv
+from swarmplan.planner.result import Motion, Plan
+from swarmplan.scene import Scene
 
 SCHEMA_VERSION = 1
+
+
+def _unit(scene: Scene, value_m: float) -> str:
+    return f"{value_m / scene.scale:.4g} {scene.units}"
+
+
+def find_problems(
+    scene: Scene,
+    checker: ArmChecker,
+    sequence: SequenceResult,
+    target_check: ConfigsCheck,
+    motions: tuple[Motion, ...],
+) -> tuple[str, ...]:
+    """Why a plan is not complete and clear, one line per problem.
+
+    A line per unreachable target, per target that is not clear (naming the closest link and
+    obstacle, or the self-collision) and per colliding motion.
+    """
+    out = []
+    for step in sequence.steps:
+        if step.unreachable:
+            out.append(
+                f"target {step.index} is unreachable (residual {_unit(scene, step.result.error)})"
+            )
+    for k, (clear, d) in enumerate(zip(target_check.clear, target_check.min_distance, strict=True)):
+        if not clear and not sequence.steps[k].unreachable:
+            margin = _unit(scene, checker.link_margin)
+            check = checker.check(sequence.steps[k].result.q)
+            pair = f"{check.link} vs {check.obstacle}"
+            if check.self_collision or check.min_distance >= checker.link_margin:
+                what = f"the arm collides with itself ({pair})"
+            else:
+                what = f"the clearest configuration found keeps {_unit(scene, d)} ({pair})"
+            out.append(
+                f"target {sequence.steps[k].index}: {what}, less than link_margin {margin}; "
+                "lower [collision] link_margin (or --link-margin) or move the target"
+            )
+    for m in motions:
+        if not m.clear:
+            where = "start" if m.start is None else f"target {m.start}"
+            c = m.collision
+            what = f": {c.link} vs {c.obstacle}" if c is not None else ""
+            out.append(f"motion {where} → target {m.end} collides{what}")
+    return tuple(out)
 
 
 def _r(values: Any, digits: int = 9) -> Any:
@@ -81,7 +130,7 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
         "scene_file": str(scene_file),
         "unit": scene.units,
         "robot": {"source": robot.source, "joints": robot.joint_names, "ee_frame": robot.ee_frame},
-        "link_margin": float(u(scene.settings["collision"].link_margin)),
+        "link_margin": float(u(scene.collision.link_margin)),
         "start_deg": _r(deg(scene.start)),
         "tour": {
             "order": list(plan.order),
@@ -180,3 +229,79 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
     _plot_order(plan, paths["order_convergence"])
     _plot_ik(plan, paths["ik_convergence"])
     return paths
+
+
+def summary(plan: Plan, paths: dict[str, Path]) -> str:
+    """The terminal summary of a plan: tour, per-target table, per-motion table, timings."""
+    scene = plan.scene
+    u, unit = scene.to_unit, scene.units
+    lines = [f"scene {scene.name!r}: {len(plan.order)} targets, robot {scene.robot.source}"]
+    tour = f"tour ({plan.tour.solver}): {u(plan.tour.length):.4f} {unit}"
+    if plan.optimal_length is not None:
+        gap = (plan.tour.length / plan.optimal_length - 1) * 100
+        tour += f", exact optimum {u(plan.optimal_length):.4f} {unit} (gap {gap:.3f} %)"
+    lines.append(
+        tour + f"; order {' '.join(map(str, plan.order))}" + (" (closed)" if scene.closed else "")
+    )
+    if plan.arm_blocked:
+        edges = " ".join(f"{i}-{j}" for i, j in plan.arm_blocked)
+        lines.append(
+            f"{len(plan.arm_blocked)} edges blocked for the whole arm (its links cannot follow "
+            f"their straight segment clear of the obstacles): {edges}"
+        )
+        if plan.segment_optimal_length is not None:
+            lines.append(
+                f"  (optimum with end-effector segments only, the paper's rule: "
+                f"{u(plan.segment_optimal_length):.4f} {unit})"
+            )
+    rows = []
+    for k, (step, d, clear) in enumerate(
+        zip(plan.sequence.steps, plan.target_clearance, plan.target_clear, strict=True)
+    ):
+        r = step.result
+        rows.append(
+            [
+                k + 1,
+                step.index,
+                f"{u(r.error):.2e}",
+                f"{step.movement_deg:.3f}",
+                f"{u(d):.2f}",
+                "yes" if clear else "NO",
+                "UNREACHABLE" if step.unreachable else "",
+            ]
+        )
+    lines.append(
+        format_table(
+            [
+                "#",
+                "target",
+                f"error [{unit}]",
+                "movement [deg]",
+                f"clearance [{unit}]",
+                "clear",
+                "",
+            ],
+            rows,
+        )
+    )
+    lines.append(f"total movement {plan.sequence.total_movement_deg:.3f} deg")
+    mrows = [
+        [
+            "start" if m.start is None else m.start,
+            m.end,
+            len(m.waypoints),
+            f"{u(m.min_clearance):.2f}",
+            f"{u(m.line_error):.1e}",
+            "yes" if m.clear else "NO",
+        ]
+        for m in plan.motions
+    ]
+    lines.append(
+        format_table(
+            ["from", "to", "waypoints", f"min clearance [{unit}]", f"line error [{unit}]", "clear"],
+            mrows,
+        )
+    )
+    lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
+    lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
+    return "\n".join(lines)

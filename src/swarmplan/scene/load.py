@@ -5,14 +5,13 @@ Everything is converted to SI once, here; :attr:`Scene.scale` converts back for 
 Every problem is reported as one :class:`~swarmplan.errors.SceneError` line naming the file and
 the field. See ``scenes/paper.toml`` for a complete example and the README for the schema.
 
-Solver sections (``[collision]``, ``[order]``, ``[ik]``, ``[plan]``) are parsed by the module that
-owns them (:data:`SECTION_PARSERS`, imported when a scene loads); each returns a frozen settings
-object kept in :attr:`Scene.settings`, with its defaults when the section is absent.
+The settings sections (``[tour]``, ``[collision]``, ``[order]``, ``[ik]``, ``[plan]``) are parsed
+by :mod:`swarmplan.scene.sections` into typed, frozen fields of :class:`Scene`, with their
+defaults when a section is absent.
 """
 
 from __future__ import annotations
 
-import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,20 +19,24 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import RobotError, SceneError
-from swarmplan.fields import Fields, read_toml
-from swarmplan.obstacle_shapes import Box, Cylinder, Mesh, Obstacle, Sphere
-from swarmplan.robot import Robot
-from swarmplan.units import METRES_PER_UNIT
+from swarmplan.robot import Robot, joint_unit_factor
+from swarmplan.scene.fields import Fields, read_toml
+from swarmplan.scene.sections import (
+    CollisionSettings,
+    IKSettings,
+    OrderSettings,
+    PlanSettings,
+    TourSettings,
+    parse_collision,
+    parse_ik,
+    parse_order,
+    parse_plan,
+    parse_tour,
+)
+from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
+from swarmplan.scene.units import METRES_PER_UNIT
 
 OBSTACLE_TYPES = ("box", "cylinder", "mesh", "sphere")
-
-SECTION_PARSERS: dict[str, str] = {
-    "collision": "swarmplan.collision_settings",
-    "order": "swarmplan.tour.settings",
-    "ik": "swarmplan.ik.settings",
-    "plan": "swarmplan.plan_settings",
-}
-"""Scene section → module whose ``parse(fields: Fields, scale: float)`` returns its settings."""
 
 
 @dataclass(frozen=True)
@@ -49,9 +52,11 @@ class Scene:
         start: Start configuration, one value per moving joint [rad or m].
         obstacles: Obstacle shapes [m].
         targets: Target points, shape (n, 3) [m].
-        closed: Whether the tour returns to its first target.
-        first: Index of the target visited first.
-        settings: Parsed solver sections by name (``collision``, ``order``, ``ik``, ``plan``).
+        tour: ``[tour]``: closed or open, first target.
+        collision: ``[collision]``: segment and link margins.
+        order: ``[order]``: the tour solver and its parameters.
+        ik: ``[ik]``: the IK solver, its cost and parameters.
+        plan: ``[plan]``: how the planner builds motions.
     """
 
     path: Path
@@ -62,9 +67,21 @@ class Scene:
     start: np.ndarray
     obstacles: tuple[Obstacle, ...]
     targets: np.ndarray
-    closed: bool
-    first: int
-    settings: dict[str, Any] = field(default_factory=dict)
+    tour: TourSettings = field(default_factory=TourSettings)
+    collision: CollisionSettings = field(default_factory=CollisionSettings)
+    order: OrderSettings = field(default_factory=OrderSettings)
+    ik: IKSettings = field(default_factory=IKSettings)
+    plan: PlanSettings = field(default_factory=PlanSettings)
+
+    @property
+    def closed(self) -> bool:
+        """Whether the tour returns to its first target (``tour.closed``)."""
+        return self.tour.closed
+
+    @property
+    def first(self) -> int:
+        """Index of the target visited first (``tour.first``)."""
+        return self.tour.first
 
     def to_unit(self, value_m: Any) -> Any:
         """Convert a length (or array of lengths) from metres to the scene's unit."""
@@ -72,19 +89,7 @@ class Scene:
 
     def joint_values_to_display(self, q: np.ndarray) -> np.ndarray:
         """Joint values for output: degrees for revolute joints, the scene unit for prismatic."""
-        q = np.asarray(q, dtype=float)
-        factors = np.array(
-            [
-                np.rad2deg(1.0) if k == "revolute" else 1.0 / self.scale
-                for k in self.robot.joint_kinds
-            ]
-        )
-        return q * factors
-
-
-def _joint_factor(kind: str, scale: float) -> float:
-    """File value → SI for one joint: degrees → rad, or the file's length unit → m."""
-    return np.deg2rad(1.0) if kind == "revolute" else scale
+        return np.asarray(q, dtype=float) * self.robot.display_factors(self.scale)
 
 
 def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.ndarray]:
@@ -121,14 +126,14 @@ def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.nd
     locked = {}
     for name, value in locked_raw.items():
         jkind = full_kinds.get(name, "revolute")
-        locked[name] = value * _joint_factor(jkind, scale)
+        locked[name] = value * joint_unit_factor(jkind, scale, to_si=True)
     try:
         robot = probe.rebuild(ee_frame, locked)
     except RobotError as exc:
         key = "ee_frame" if "frame" in exc.message else "locked"
         raise section.fail(key, exc.message, exc.choices) from None
     start_file = section.vector("start", robot.nq)
-    factors = np.array([_joint_factor(k, scale) for k in robot.joint_kinds])
+    factors = robot.si_factors(scale)  # file value → SI
     start = start_file * factors
     lower, upper = robot.lower, robot.upper
     for i, (value, lo, hi) in enumerate(zip(start, lower, upper, strict=True)):
@@ -178,10 +183,6 @@ def _obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
     return shape
 
 
-def _parse_section(name: str, fields: Fields, scale: float) -> Any:
-    return importlib.import_module(SECTION_PARSERS[name]).parse(fields, scale)
-
-
 def load_scene(path: str | Path) -> Scene:
     """Read and validate a scene file.
 
@@ -205,13 +206,11 @@ def load_scene(path: str | Path) -> Scene:
     targets_fields = top.sub("targets", None)
     targets = targets_fields.matrix("points", 3) * s
     targets_fields.finish()
-    tour = top.sub("tour")
-    closed = tour.boolean("closed", True)
-    first = tour.integer("first", 0, minimum=0)
-    if first >= len(targets):
-        raise tour.fail("first", f"expected a target index below {len(targets)}, got {first}")
-    tour.finish()
-    settings = {key: _parse_section(key, top.sub(key), s) for key in SECTION_PARSERS}
+    tour = parse_tour(top.sub("tour"), len(targets))
+    collision = parse_collision(top.sub("collision"), s)
+    order = parse_order(top.sub("order"))
+    ik = parse_ik(top.sub("ik"), s)
+    plan = parse_plan(top.sub("plan"), s)
     top.finish()
     return Scene(
         path=path,
@@ -222,7 +221,9 @@ def load_scene(path: str | Path) -> Scene:
         start=start,
         obstacles=obstacles,
         targets=targets,
-        closed=closed,
-        first=first,
-        settings=settings,
+        tour=tour,
+        collision=collision,
+        order=order,
+        ik=ik,
+        plan=plan,
     )

@@ -1,9 +1,10 @@
 """`Robot`: a Pinocchio model of a serial arm, its geometry, its end-effector frame and FK.
 
-A robot loads from a URDF path, an example-robot-data name (``ur5``, ``panda``, ...) or a DH table
-file (see :mod:`swarmplan.dh`). Joints held fixed (``locked``) and every joint that does not move
-the end-effector frame (Panda's fingers, say) are removed with Pinocchio's reduced-model builder,
-so solvers see only the joints that move the arm. The caller's models are never mutated.
+A robot loads from a URDF path, an example-robot-data name (``ur5``, ``panda``, ...) or a DH
+table file (see :mod:`swarmplan.robot.dh`). Joints held fixed (``locked``) and every joint that
+does not move the end-effector frame (Panda's fingers, say) are removed with Pinocchio's
+reduced-model builder, so solvers see only the joints that move the arm. The caller's models are
+never mutated.
 
 Joint vectors ``q`` hold one value per moving joint: radians for revolute joints, metres for
 prismatic ones. Positions are metres in the robot's base (world) frame.
@@ -12,44 +13,29 @@ prismatic ones. Positions are metres in the robot's base (world) frame.
 from __future__ import annotations
 
 import difflib
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from swarmplan.errors import FrameError, RobotError
-
-_REVOLUTE = "revolute"
-_PRISMATIC = "prismatic"
+from swarmplan.robot.chain import REVOLUTE, SerialChain, joint_kind_and_axis
 
 
-@dataclass(frozen=True)
-class _ChainStep:
-    """One joint of the FK chain in a frame where its axis is z: ``v ← R · J(q) v + t``."""
+def joint_unit_factor(kind: str, metres_per_unit: float, to_si: bool = False) -> float:
+    """Display units per SI unit of one joint (with ``to_si``, the inverse).
 
-    rotation: np.ndarray  # (3, 3) constant rotation applied after the joint motion
-    translation: np.ndarray  # (3,) constant translation [m]
-    kind: str
-    index: int  # column of q
-    affine: np.ndarray  # (4, 4): [vᵀ 1] · affine = [(R v + t)ᵀ 1]
+    Degrees per radian for a revolute joint, file units per metre for a prismatic one; with
+    ``to_si``, radians per degree or metres per file unit.
 
-
-def _chain_step(rotation: np.ndarray, translation: np.ndarray, kind: str, index: int) -> _ChainStep:
-    affine = np.zeros((4, 4))
-    affine[:3, :3] = rotation.T
-    affine[3, :3] = translation
-    affine[3, 3] = 1.0
-    return _ChainStep(rotation, translation, kind, index, affine)
-
-
-def _basis_with_z(axis: np.ndarray) -> np.ndarray:
-    """A rotation matrix B whose third column is the unit vector ``axis`` (B e_z = axis)."""
-    z = axis / np.linalg.norm(axis)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
+    Args:
+        kind: ``"revolute"`` or ``"prismatic"``.
+        metres_per_unit: Size of the file's length unit [m].
+        to_si: Return the file → SI factor instead.
+    """
+    if kind == REVOLUTE:
+        return float(np.deg2rad(1.0)) if to_si else float(np.rad2deg(1.0))
+    return metres_per_unit if to_si else 1.0 / metres_per_unit
 
 
 class Robot:
@@ -104,7 +90,7 @@ class Robot:
         self.ee_frame = ee_frame
         self.ee_frame_id = self.model.getFrameId(ee_frame)
         self._data = self.model.createData()
-        self._chain = self._build_chain()
+        self._chain = SerialChain(self.model, self.ee_frame_id, self.source)
 
     # -- construction ---------------------------------------------------------------------
     def _lock(self, model, collision_model, visual_model, ee_frame, locked) -> dict[str, float]:
@@ -139,50 +125,6 @@ class Robot:
             self.visual_model = visual_model.copy()
         return held
 
-    def _build_chain(self) -> list[_ChainStep]:
-        model = self.model
-        data = model.createData()
-        pin.forwardKinematics(model, data, pin.neutral(model))
-        kinds, bases = [], []
-        for jid in range(1, model.njoints):
-            joint = model.joints[jid]
-            if joint.nq != 1 or joint.nv != 1:
-                raise RobotError(
-                    f"joint {model.names[jid]!r} of robot {self.source} is a "
-                    f"{joint.shortname()} with {joint.nq} coordinates; swarmplan handles 1-DoF "
-                    "revolute and prismatic joints (lock it, or give a continuous joint limits)"
-                )
-            if model.parents[jid] != jid - 1:
-                raise RobotError(
-                    f"robot {self.source} is not a serial chain at joint {model.names[jid]!r}"
-                )
-            S = np.asarray(data.joints[jid].S).reshape(6)
-            linear, angular = S[:3], S[3:]
-            if np.linalg.norm(angular) > 1e-12 and np.linalg.norm(linear) < 1e-12:
-                kinds.append(_REVOLUTE)
-                bases.append(_basis_with_z(angular))
-            elif np.linalg.norm(angular) < 1e-12:
-                kinds.append(_PRISMATIC)
-                bases.append(_basis_with_z(linear))
-            else:
-                raise RobotError(
-                    f"joint {model.names[jid]!r} ({joint.shortname()}) is neither revolute nor "
-                    "prismatic"
-                )
-        # p = M_1 B_1 J(q_1) B_1ᵀ M_2 B_2 J(q_2) … B_nᵀ F, grouped as affine maps G_k around J.
-        steps = []
-        frame = model.frames[self.ee_frame_id]
-        tip = frame.placement
-        for k in range(model.njoints - 1, 0, -1):
-            placement = model.jointPlacements[k]
-            B = bases[k - 1]
-            after = bases[k - 2].T if k > 1 else np.eye(3)
-            rotation = after @ placement.rotation @ B
-            translation = after @ placement.translation
-            steps.append(_chain_step(rotation, translation, kinds[k - 1], model.joints[k].idx_q))
-        self._tip = bases[-1].T @ tip.translation if bases else tip.translation.copy()
-        return steps
-
     def rebuild(self, ee_frame: str | None = None, locked: dict[str, float] | None = None) -> Robot:
         """A new robot from the same full model with another end-effector frame or locked set."""
         return Robot(
@@ -202,16 +144,10 @@ class Robot:
         model = self.full_model
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
-        kinds = {}
-        for jid in range(1, model.njoints):
-            S = np.asarray(data.joints[jid].S).reshape(6, -1)
-            if S.shape[1] != 1:
-                kinds[model.names[jid]] = model.joints[jid].shortname()
-            elif np.linalg.norm(S[3:, 0]) > 1e-12:
-                kinds[model.names[jid]] = _REVOLUTE
-            else:
-                kinds[model.names[jid]] = _PRISMATIC
-        return kinds
+        return {
+            model.names[jid]: joint_kind_and_axis(model, data, jid)[0]
+            for jid in range(1, model.njoints)
+        }
 
     @classmethod
     def from_urdf(
@@ -274,7 +210,7 @@ class Robot:
         cls, path: str | Path, ee_frame: str | None = None, locked: dict[str, float] | None = None
     ) -> Robot:
         """Build a robot from a DH table file through its generated URDF (in memory)."""
-        from swarmplan.dh import load_dh_table, urdf_string
+        from swarmplan.robot.dh import load_dh_table, urdf_string
 
         table = load_dh_table(path)
         xml = urdf_string(table)
@@ -317,7 +253,24 @@ class Robot:
     @property
     def joint_kinds(self) -> list[str]:
         """``"revolute"`` or ``"prismatic"`` per moving joint, base to tip."""
-        return [step.kind for step in reversed(self._chain)]
+        return list(self._chain.kinds)
+
+    def display_factors(self, metres_per_unit: float) -> np.ndarray:
+        """Per moving joint, output units per SI unit (see :func:`joint_unit_factor`).
+
+        ``q * display_factors(scale)`` is ``q`` as written in a file or a table: degrees for
+        revolute joints, the length unit for prismatic ones.
+
+        Args:
+            metres_per_unit: Size of the output length unit [m].
+        """
+        return np.array([joint_unit_factor(k, metres_per_unit) for k in self.joint_kinds])
+
+    def si_factors(self, metres_per_unit: float) -> np.ndarray:
+        """Per moving joint, SI units per file unit: radians per degree, metres per length unit."""
+        return np.array(
+            [joint_unit_factor(k, metres_per_unit, to_si=True) for k in self.joint_kinds]
+        )
 
     @property
     def lower(self) -> np.ndarray:
@@ -377,38 +330,36 @@ class Robot:
         )
         return J[:3].copy()
 
+    def fk_jacobian(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """End-effector position [m] and position Jacobian (3, nq) [m/rad], one Pinocchio call."""
+        q = self._check_q(q)
+        J = pin.computeFrameJacobian(
+            self.model, self._data, q, self.ee_frame_id, pin.LOCAL_WORLD_ALIGNED
+        )
+        return self._data.oMf[self.ee_frame_id].translation.copy(), J[:3].copy()
+
+    def joint_frames(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World placement of every joint frame, batched: see :meth:`SerialChain.joint_frames`.
+
+        Args:
+            Q: Configurations, shape (N, nq) [rad or m].
+
+        Returns:
+            Rotations (njoints, N, 3, 3) and translations (njoints, N, 3) [m]; index 0 is the
+            universe.
+        """
+        return self._chain.joint_frames(Q)
+
     def fk_batch(self, Q: np.ndarray) -> np.ndarray:
         """End-effector positions of many configurations at once, shape (N, 3) [m].
 
-        Vectorised over N with numpy, generic for serial chains of revolute and prismatic
-        joints read from the Pinocchio model (each joint's axis comes from its motion
-        subspace; no DH assumption). Each joint's axis is turned onto z by a constant basis
-        change folded into the neighbouring placements, so one step costs a few array ops.
+        Vectorised over N with numpy (:meth:`SerialChain.fk_batch`), equal to :meth:`fk` to
+        rounding.
 
         Args:
             Q: Configurations, shape (N, nq) [rad or m].
         """
-        Q = np.asarray(Q, dtype=float)
-        if Q.ndim != 2 or Q.shape[1] != self.nq:
-            raise ValueError(f"expected configurations of shape (N, {self.nq}), got {Q.shape}")
-        n = Q.shape[0]
-        # Rows of the buffers are homogeneous points [x, y, z, 1]; (x, y) doubles as the complex
-        # number x + iy, so a turn about z is one complex multiply by e^{iq}, and the constant
-        # placement to the next joint one (N×4)·(4×4) matrix product.
-        E = np.empty(Q.shape, dtype=complex)  # e^{iq} (contiguous trig: 3x faster than strided)
-        E.real = np.cos(Q)
-        E.imag = np.sin(Q)
-        buffers = np.ones((2, n, 4))
-        planes = [b[:, 0:2].view(complex) for b in buffers]  # (N, 1) complex views on x, y
-        buffers[0, :, :3] = self._tip
-        for k, step in enumerate(self._chain):
-            src = k % 2
-            if step.kind == _REVOLUTE:
-                np.multiply(planes[src], E[:, step.index : step.index + 1], out=planes[src])
-            else:
-                buffers[src, :, 2] += Q[:, step.index]
-            np.dot(buffers[src], step.affine, out=buffers[1 - src])
-        return buffers[len(self._chain) % 2, :, :3]  # a view on a fresh buffer
+        return self._chain.fk_batch(Q)
 
     def __repr__(self) -> str:
         return f"Robot({self.source!r}, nq={self.nq}, ee_frame={self.ee_frame!r})"

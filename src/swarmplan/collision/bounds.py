@@ -1,0 +1,178 @@
+"""Bounds on the arm's collision geometry: bounding spheres, lever arms, pair distance bounds.
+
+Every link geometry lies inside the sphere around its local axis-aligned bounding box
+(:func:`bounding_sphere`). Two bounds rest on those spheres: :func:`lever_arms`, how fast any
+collision point can move per unit of joint motion (the motion checks' sampling density), and
+:class:`PairBounds`, a vectorised lower bound on every link–obstacle distance of a batch of
+configurations (which lets :class:`~swarmplan.collision.arm.ArmChecker` skip the pairs that
+cannot be the closest).
+"""
+
+from __future__ import annotations
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+BOUND_SLACK = 1e-9
+"""Subtracted from every bounding-sphere lower bound [m], so rounding never skips a pair."""
+
+
+def bounding_sphere(geometry_object: pin.GeometryObject) -> tuple[np.ndarray, float]:
+    """Centre (parent joint frame) [m] and radius [m] of a sphere around a geometry.
+
+    The sphere around the geometry's local axis-aligned bounding box, computed on a copy (the
+    geometry is not changed). Every point of the geometry lies inside it; :class:`PairBounds`
+    and :func:`lever_arms` build their bounds on it.
+    """
+    geometry = geometry_object.geometry.clone()
+    geometry.computeLocalAABB()
+    centre = geometry_object.placement.act(np.asarray(geometry.aabb_center, dtype=float))
+    return np.asarray(centre, dtype=float), float(geometry.aabb_radius)
+
+
+def lever_arms(robot) -> np.ndarray:
+    """Per moving joint, a bound on any collision point's distance from its axis [m/rad].
+
+    A point ``x`` rigidly attached downstream of joint ``j`` moves with velocity
+    ``Σ_j q̇_j ω_j × (x − o_j)`` (revolute) or ``q̇_j u_j`` (prismatic), so its speed is at most
+    ``Σ_j L_j |q̇_j|`` where ``L_j`` bounds the distance of any collision-geometry point
+    downstream of ``j`` from joint ``j``'s origin (hence from its axis)::
+
+        L_j = max over geometries g moved by j of
+              Σ_{joints m strictly between j and g's joint, and g's joint} |placement_m.translation|
+              (+ the largest |q_m| for a prismatic m in that chain)
+              + |c_g| + r_g,
+
+    with ``c_g`` and ``r_g`` the centre (in its joint's frame) and radius of g's
+    :func:`bounding_sphere`. ``L_j = 1`` for a prismatic ``j`` (a point moves exactly as far as
+    the joint). This holds at every configuration (triangle inequality along the chain); see
+    :mod:`swarmplan.collision.motion` for how the motion checks use it.
+    """
+    model = robot.model
+    parents = list(model.parents)
+    kinds = robot.joint_kinds
+    reach = np.array(
+        [max(abs(lo), abs(hi)) for lo, hi in zip(robot.lower, robot.upper, strict=True)]
+    )
+    levers = np.zeros(model.nq)
+    for g in robot.collision_model.geometryObjects:
+        centre, radius = bounding_sphere(g)
+        offset = float(np.linalg.norm(centre)) + radius
+        k = g.parentJoint
+        chain = 0.0
+        while k > 0:
+            idx = model.joints[k].idx_q
+            if kinds[idx] == "prismatic":
+                levers[idx] = 1.0
+            else:
+                levers[idx] = max(levers[idx], chain + offset)
+            chain += float(np.linalg.norm(model.jointPlacements[k].translation))
+            if kinds[idx] == "prismatic":
+                chain += float(reach[idx])
+            k = parents[k]
+    return levers
+
+
+def _signed_distance_function(geometry):
+    """Vectorised lower bound on the signed distance of points to a coal geometry [m].
+
+    Exact for boxes, cylinders and spheres; the distance to the bounding sphere otherwise.
+    Points are in the geometry's frame, shape (..., 3).
+    """
+    if isinstance(geometry, coal.Box):
+        half = np.asarray(geometry.halfSide, dtype=float).copy()
+
+        def sdf(X):
+            d = np.abs(X) - half
+            return np.linalg.norm(np.maximum(d, 0.0), axis=-1) + np.minimum(d.max(axis=-1), 0.0)
+
+    elif isinstance(geometry, coal.Cylinder):
+        radius, half_length = float(geometry.radius), float(geometry.halfLength)
+
+        def sdf(X):
+            radial = np.hypot(X[..., 0], X[..., 1]) - radius
+            axial = np.abs(X[..., 2]) - half_length
+            outside = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+            return outside + np.minimum(np.maximum(radial, axial), 0.0)
+
+    elif isinstance(geometry, coal.Sphere):
+        radius = float(geometry.radius)
+
+        def sdf(X):
+            return np.linalg.norm(X, axis=-1) - radius
+
+    else:
+        copy = geometry.clone()
+        copy.computeLocalAABB()
+        centre = np.asarray(copy.aabb_center, dtype=float).copy()
+        radius = float(copy.aabb_radius)
+
+        def sdf(X):
+            return np.linalg.norm(X - centre, axis=-1) - radius
+
+    return sdf
+
+
+class PairBounds:
+    """Lower bounds on every link–obstacle distance of many configurations, vectorised.
+
+    Each link geometry lies inside its :func:`bounding_sphere` (centre ``c``, radius ``r``), so
+    its signed distance to a convex obstacle is at least ``sd(c) − r`` (separated: the triangle
+    inequality; penetrating: the geometry's penetration depth is at most the sphere's,
+    ``r − sd(c)``). ``sd`` is exact for boxes, cylinders and spheres and the distance to a
+    bounding sphere for other obstacles. Sphere centres come from the robot's batched joint
+    frames (:meth:`~swarmplan.robot.Robot.joint_frames`).
+    """
+
+    def __init__(self, robot, objects, obstacles, pairs) -> None:
+        self._robot = robot
+        spheres = [bounding_sphere(g) for g in objects]
+        self._joint = np.array([g.parentJoint for g in objects])
+        self._centre = np.array([c for c, _ in spheres])
+        self._radius = np.array([r for _, r in spheres])
+        self._obstacles = [
+            (
+                o.placement.rotation.copy(),
+                o.placement.translation.copy(),
+                _signed_distance_function(o.geometry),
+            )
+            for o in obstacles
+        ]
+        self._pairs = pairs  # (link geometry index, obstacle index) per distance pair
+
+    @classmethod
+    def build(cls, robot, objects, obstacles, pairs) -> PairBounds | None:
+        """The bounds, or ``None`` (every pair is then computed).
+
+        ``None`` when the batched kinematics disagree with Pinocchio's at a test configuration
+        (a guard; it has never triggered).
+        """
+        bounds = cls(robot, objects, obstacles, pairs)
+        model = robot.model
+        q = 0.3 + 0.37 * np.arange(model.nq)  # any values: 1-dof joints only
+        data = model.createData()
+        pin.forwardKinematics(model, data, q)
+        expected = [
+            data.oMi[int(j)].act(c) for j, c in zip(bounds._joint, bounds._centre, strict=True)
+        ]
+        if not np.allclose(bounds.centres(q[None])[0], expected, rtol=0, atol=1e-9):
+            return None
+        return bounds
+
+    def centres(self, Q: np.ndarray) -> np.ndarray:
+        """World centres of the link spheres, shape (N, links, 3) [m]."""
+        R, t = self._robot.joint_frames(Q)
+        return np.einsum("gnij,gj->ngi", R[self._joint], self._centre) + t[self._joint].transpose(
+            1, 0, 2
+        )
+
+    def lower(self, Q: np.ndarray) -> np.ndarray:
+        """Lower bound of each distance pair's signed distance, shape (N, pairs) [m]."""
+        C = self.centres(Q)
+        per_obstacle = np.stack(
+            [sdf((C - tp) @ Rp) for Rp, tp, sdf in self._obstacles], axis=-1
+        )  # (N, links, obstacles)
+        per_obstacle -= self._radius[None, :, None] + BOUND_SLACK
+        links, obstacles = self._pairs
+        return per_obstacle[:, links, obstacles]

@@ -1,0 +1,46 @@
+"""Small rigid-body helpers shared by the robot, the scene shapes and the collision checks."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def basis_with_z(axis: np.ndarray) -> np.ndarray:
+    """A rotation matrix B whose third column is the unit vector along ``axis`` (B e_z = axis).
+
+    Its first column is perpendicular to ``axis`` and to x (or to y when ``axis`` is nearly
+    along x), so the result is a deterministic function of the axis.
+
+    Args:
+        axis: A non-zero 3-vector (any length).
+    """
+    z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def rotation_from_rpy(rpy: np.ndarray) -> np.ndarray:
+    """Rotation matrix of roll, pitch, yaw [rad] (URDF: ``Rz(yaw) Ry(pitch) Rx(roll)``)."""
+    roll, pitch, yaw = (float(v) for v in rpy)
+    cr, sr = np.cos(roll), np.sin(roll)
+    cp, sp = np.cos(pitch), np.sin(pitch)
+    cy, sy = np.cos(yaw), np.sin(yaw)
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
+
+
+def homogeneous(rotation: np.ndarray | None = None, translation: np.ndarray | None = None):
+    """A 4×4 homogeneous transform from a rotation (default identity) and a translation [m]."""
+    T = np.eye(4)
+    if rotation is not None:
+        T[:3, :3] = rotation
+    if translation is not None:
+        T[:3, 3] = translation
+    return T

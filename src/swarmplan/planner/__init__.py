@@ -1,0 +1,19 @@
+"""The planner: a package of stages, each a plain function on typed values.
+
+``plan(scene, seed, progress) -> Plan`` (:mod:`~swarmplan.planner.pipeline`) runs them in order::
+
+    setup           Scene → obstacles, arm checker, distance matrix, PlanContext
+    ordering        tour problem → tour; arm-aware edge screening
+    configurations  tour → one least-movement IK configuration per target, clearance rescue
+    motions         configurations → straight end-effector lines, checked with the whole arm
+    report          problems, terminal summary, plan.json, CSV tables, plots
+
+:func:`~swarmplan.planner.report.write_plan` writes a plan; the viewer shows one
+(:meth:`swarmplan.viz.PlanReplay.from_plan`).
+"""
+
+from swarmplan.planner.pipeline import plan
+from swarmplan.planner.report import plan_dict, write_plan
+from swarmplan.planner.result import Motion, Plan, Progress
+
+__all__ = ["Motion", "Plan", "Progress", "plan", "plan_dict", "write_plan"]

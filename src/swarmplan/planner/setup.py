@@ -1,0 +1,164 @@
+"""Scene → the algorithms' inputs: coal obstacles, the arm checker, the tour problem, settings.
+
+This is the one place a :class:`~swarmplan.scene.Scene` is taken apart. The algorithm packages
+(``collision/``, ``tour/``, ``ik/``) take primitives and their own settings objects; the
+functions here build those from a scene, and :class:`PlanContext` carries them (and the scene)
+through the planner's stages as one frozen value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from swarmplan.collision import (
+    ArmChecker,
+    CoalObstacle,
+    DistanceMatrix,
+    box_obstacle,
+    check_targets,
+    cylinder_obstacle,
+    distance_matrix_from,
+    mesh_obstacle,
+    sphere_obstacle,
+)
+from swarmplan.ik import ClearanceFn
+from swarmplan.planner.result import Progress
+from swarmplan.robot import Robot
+from swarmplan.scene import Box, Cylinder, Mesh, Obstacle, Scene, Sphere
+from swarmplan.scene.sections import PlanSettings
+from swarmplan.scene.shapes import load_mesh, obstacle_transform
+from swarmplan.tour import MAX_EXACT_NODES, TourProblem
+
+
+def build_obstacle(
+    shape: Obstacle, index: int, scene_file: str | Path | None = None
+) -> CoalObstacle:
+    """One scene shape as a coal obstacle at its world pose (see :mod:`swarmplan.scene.shapes`).
+
+    Raises:
+        SceneError: A mesh file that is not a readable triangle mesh.
+    """
+    T = obstacle_transform(shape)
+    if isinstance(shape, Cylinder):
+        return cylinder_obstacle(shape.name, index, shape.radius, shape.z_max - shape.z_min, T)
+    if isinstance(shape, Box):
+        return box_obstacle(shape.name, index, shape.size, T)
+    if isinstance(shape, Sphere):
+        return sphere_obstacle(shape.name, index, shape.radius, T)
+    if isinstance(shape, Mesh):
+        return mesh_obstacle(shape.name, index, load_mesh(shape, index, scene_file), T)
+    raise TypeError(f"unknown obstacle shape {type(shape).__name__}")  # pragma: no cover
+
+
+def build_obstacles(
+    shapes: Sequence[Obstacle], scene_file: str | Path | None = None
+) -> tuple[CoalObstacle, ...]:
+    """Build coal obstacles for scene shapes, in order (``scene_file`` is named in errors)."""
+    return tuple(build_obstacle(s, i, scene_file) for i, s in enumerate(shapes))
+
+
+def scene_obstacles(scene: Scene) -> tuple[CoalObstacle, ...]:
+    """The scene's obstacles as coal objects."""
+    return build_obstacles(scene.obstacles, scene.path)
+
+
+def arm_checker(scene: Scene, n_threads: int | None = None) -> ArmChecker:
+    """The scene's whole-arm checker: its robot, obstacles and ``[collision] link_margin``."""
+    return ArmChecker(scene.robot, scene_obstacles(scene), scene.collision.link_margin, n_threads)
+
+
+def scene_distance_matrix(scene: Scene) -> DistanceMatrix:
+    """The scene's distance matrix (the paper's rule, with the scene's ``[collision] margin``).
+
+    Raises:
+        TargetObstacleError: A target inside an obstacle or within ``margin`` of one (exit 2).
+        SceneError: A mesh obstacle that cannot be read.
+    """
+    margin = scene.collision.margin
+    obstacles = scene_obstacles(scene)
+    check_targets(
+        scene.targets, obstacles, margin, scale=scene.scale, unit=scene.units, file=str(scene.path)
+    )
+    return distance_matrix_from(scene.targets, obstacles, margin)
+
+
+def tour_problem(scene: Scene, lengths: np.ndarray | None = None) -> TourProblem:
+    """The scene's tour problem (``lengths`` default: the scene's distance matrix) [m]."""
+    if lengths is None:
+        lengths = scene_distance_matrix(scene).lengths
+    return TourProblem(
+        np.asarray(lengths, dtype=float),
+        closed=scene.tour.closed,
+        first=scene.tour.first,
+        points=scene.targets,
+    )
+
+
+def clearance_function(checker: ArmChecker) -> ClearanceFn:
+    """Whole-arm clearance for the IK penalty: link–obstacle distance, −margin if self-colliding."""
+    margin = checker.link_margin
+
+    def clearance(Q: np.ndarray) -> np.ndarray:
+        check = checker.check_batch(Q)
+        d = np.array(check.min_distance, dtype=float)
+        self_hit = ~check.clear & (d >= margin)
+        d[self_hit] = -max(margin, 1e-3)
+        return d
+
+    return clearance
+
+
+def _silent(stage: str, info: dict) -> None:
+    """The default progress callback: report nothing."""
+
+
+@dataclass(frozen=True)
+class PlanContext:
+    """What every stage of a plan needs, built once from the scene.
+
+    Attributes:
+        scene: The scene being planned.
+        checker: Its whole-arm checker (``[collision] link_margin``).
+        clearance: The checker's clearance as a callable (IK penalty, clearance pushes).
+        matrix: The end-effector segment distance matrix (blocked pairs at ∞).
+        seed: Seed of the stochastic stages.
+        report: Progress callback.
+    """
+
+    scene: Scene
+    checker: ArmChecker
+    clearance: ClearanceFn
+    matrix: DistanceMatrix
+    seed: int = 0
+    report: Progress = _silent
+
+    @property
+    def robot(self) -> Robot:
+        """The scene's robot."""
+        return self.scene.robot
+
+    @property
+    def settings(self) -> PlanSettings:
+        """The scene's ``[plan]`` section."""
+        return self.scene.plan
+
+    @property
+    def link_margin(self) -> float:
+        """Clearance every link keeps along every motion [m]."""
+        return self.checker.link_margin
+
+    @property
+    def exact_ok(self) -> bool:
+        """Whether the exact tour solver can run on this many targets."""
+        return len(self.scene.targets) <= MAX_EXACT_NODES
+
+    def tour_problem(self, blocked: set[tuple[int, int]] = frozenset()) -> TourProblem:
+        """The tour problem with ``blocked`` edges (i, j) removed too."""
+        lengths = np.array(self.matrix.lengths, dtype=float)
+        for i, j in blocked:
+            lengths[i, j] = lengths[j, i] = np.inf
+        return tour_problem(self.scene, lengths)

@@ -1,0 +1,11 @@
+"""The scene layer: the TOML schema, its units and sections, and the validated :class:`Scene`.
+
+:func:`load_scene` reads a file once, validates it (one line naming the file and the field on
+any problem) and converts it to SI. Nothing below this package (``collision/``, ``tour/``,
+``ik/``) imports it; :mod:`swarmplan.planner.setup` turns a scene into their inputs.
+"""
+
+from swarmplan.scene.load import Scene, load_scene
+from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
+
+__all__ = ["Box", "Cylinder", "Mesh", "Obstacle", "Scene", "Sphere", "load_scene"]
