@@ -7,9 +7,10 @@ joints in degrees):
   reaching the position within ``reach_tolerance`` (1e-6 scene units unless the plan states
   one); the tour visits every target once from the scene's ``first``;
 - the motions chain up: the first starts at ``start_deg``, each next one where the previous one
-  ended, each ends at the ``q_deg`` of the target it reaches, in the tour's order;
+  ended, in the tour's order; each ends with the end effector on its target's point, and the
+  last motion at a target (a ``reconfigure`` may follow an arrival) ends at its ``q_deg``;
 - the robot executes straight joint-space lines between consecutive waypoints: each line is
-  sampled so that no point of the arm moves more than ``max_step`` (0.1 mm) between samples
+  sampled so that no point of the arm moves more than ``MAX_STEP_M`` (0.1 mm) between samples
   (:meth:`Kinematics.levers`), and at every sample every link keeps ``link_margin`` (− 1e-6 mm)
   from every obstacle (coal's exact distance) and no two non-adjacent links touch;
 - motion kinds: ``line`` (the default) keeps the end effector within ``line_tolerance`` (1 scene
@@ -44,6 +45,8 @@ class Failure:
     message: str
     motion: int | None = None
     target: int | None = None
+    value: float | None = None  # the worst number (scene units), where there is one
+    at: tuple[int, float] | None = None  # (waypoint line, parameter t) of the worst sample
 
     def __str__(self) -> str:
         return f"[{self.check}] {self.message}"
@@ -78,8 +81,8 @@ class CheckReport:
     def ok(self) -> bool:
         return not self.failures
 
-    def fail(self, check: str, message: str, motion=None, target=None) -> None:
-        self.failures.append(Failure(check, message, motion, target))
+    def fail(self, check: str, message: str, motion=None, target=None, value=None, at=None):
+        self.failures.append(Failure(check, message, motion, target, value, at))
 
     def summary(self) -> str:
         u = self.unit
@@ -138,6 +141,7 @@ class _Context:
         self.ee = plan["robot"].get("ee_frame") or sc.ee_frame
         self.ee_index = self.kin.link_index[self.kin.frame_link(self.ee)]
         self.levers = self.kin.levers()
+        self.reach_tol = float(plan.get("reach_tolerance", 1e-6))  # scene units
 
     def q(self, values_deg) -> np.ndarray:
         """Plan values (deg / scene unit) → internal (rad / m)."""
@@ -155,7 +159,7 @@ class _Context:
 
 def _check_targets(ctx: _Context, report: CheckReport) -> dict[int, dict]:
     plan, sc = ctx.plan, ctx.scene
-    tol = float(plan.get("reach_tolerance", 1e-6))
+    tol = ctx.reach_tol
     targets: dict[int, dict] = {}
     for t in plan["targets"]:
         i = int(t["index"])
@@ -217,8 +221,13 @@ def _motion_kind(m: dict) -> str:
     return m.get("kind", "line")
 
 
-def _check_motion(ctx, report, k, m, q_prev, targets, default_tol) -> tuple[np.ndarray, float]:
-    """Check one motion; returns its last configuration and its nominal EE path length."""
+def _check_motion(
+    ctx, report, k, m, q_prev, targets, default_tol, last_of_visit
+) -> tuple[np.ndarray, float]:
+    """Check one motion; returns its last configuration and its nominal EE path length.
+
+    ``last_of_visit``: no later motion stays at this motion's target (a ``reconfigure`` may
+    follow an arrival; the last motion at a target ends at its ``q_deg``)."""
     kind = _motion_kind(m)
     label = f"{m['from']} → {m['to']}"
     result = MotionResult(k, label, kind)
@@ -233,7 +242,21 @@ def _check_motion(ctx, report, k, m, q_prev, targets, default_tol) -> tuple[np.n
     if gap > 1e-6:
         report.fail("continuity", f"{where} starts {gap:.3g} deg/unit from the previous end", k)
     target = targets.get(m["to"])
-    if target is not None:
+    sc = ctx.scene
+    if 0 <= m["to"] < len(sc.targets):
+        # every arrival is at the target's point (the reach tolerance plus what 1e-6 deg of
+        # rounding in the waypoints can move the end effector)
+        slack = float(ctx.levers @ (1e-6 * ctx.factor)) / ctx.s
+        miss = float(np.linalg.norm(ctx.ee_units(W[-1])[0] - sc.targets[m["to"]]))
+        if miss > ctx.reach_tol + slack:
+            report.fail(
+                "reach",
+                f"{where} ends with the end effector {miss:.3g} {ctx.unit} from target {m['to']}",
+                k,
+                m["to"],
+                miss,
+            )
+    if target is not None and last_of_visit:
         end_gap = np.max(np.abs(W[-1] - ctx.q(target["q_deg"])) * deg_or_unit)
         if end_gap > 1e-6:
             report.fail(
@@ -253,7 +276,6 @@ def _check_motion(ctx, report, k, m, q_prev, targets, default_tol) -> tuple[np.n
             k,
         )
     # the end-effector reference of the motion
-    sc = ctx.scene
     b = sc.targets[m["to"]] if 0 <= m["to"] < len(sc.targets) else None
     if m["from"] == "start":
         a = ctx.ee_units(ctx.q(ctx.plan["start_deg"]))[0]
@@ -300,6 +322,8 @@ def _check_motion(ctx, report, k, m, q_prev, targets, default_tol) -> tuple[np.n
             f"min_clearance={m.get('min_clearance')}",
             k,
             m["to"],
+            d / ctx.s,
+            (int(line[n]), float(ts[n])),
         )
     if self_hits:
         n, p = self_hits[0]
@@ -310,6 +334,7 @@ def _check_motion(ctx, report, k, m, q_prev, targets, default_tol) -> tuple[np.n
             f"{ctx.world.geometries[ga].name} – {ctx.world.geometries[gb].name} at {at(n)}",
             k,
             m["to"],
+            at=(int(line[n]), float(ts[n])),
         )
     if kind in ("line", "reconfigure") and b is not None:
         err = _segment_distance(EE, a, b) if kind == "line" else np.linalg.norm(EE - b, axis=1)
@@ -327,6 +352,8 @@ def _check_motion(ctx, report, k, m, q_prev, targets, default_tol) -> tuple[np.n
                 f"{int(np.sum(err > tol))} samples outside",
                 k,
                 m["to"],
+                result.line_error,
+                (int(line[n]), float(ts[n])),
             )
     elif kind not in ("line", "reconfigure", "free"):
         report.fail("structure", f"{where}: unknown kind {kind!r}", k)
@@ -395,8 +422,10 @@ def check_plan(
     targets = _check_targets(ctx, report)
     _check_tour_structure(ctx, report)
     q_prev, nominal = start, []
-    for k, m in enumerate(plan["motions"]):
-        q_prev, length = _check_motion(ctx, report, k, m, q_prev, targets, default_tol)
+    motions = plan["motions"]
+    for k, m in enumerate(motions):
+        last = k + 1 == len(motions) or motions[k + 1]["to"] != m["to"]
+        q_prev, length = _check_motion(ctx, report, k, m, q_prev, targets, default_tol, last)
         nominal.append(length)
     report.samples = sum(r.samples for r in report.motions)
     any_free = any(r.kind == "free" for r in report.motions)

@@ -143,13 +143,35 @@ def transform(T: np.ndarray) -> coal.Transform3s:
     return coal.Transform3s(np.ascontiguousarray(T[:3, :3]), np.ascontiguousarray(T[:3, 3]))
 
 
+GJK_TOLERANCE = 1e-10
+"""coal's default GJK tolerance (1e-6) overestimates cylinder distances by up to ~1e-6 m, more
+than the checker's 1e-9 m slack; 1e-10 brings the error below 1e-11 m at no measurable cost."""
+
+
+def _distance_request() -> coal.DistanceRequest:
+    req = coal.DistanceRequest()
+    req.gjk_tolerance = GJK_TOLERANCE
+    return req
+
+
+def _collision_request() -> coal.CollisionRequest:
+    req = coal.CollisionRequest()
+    req.gjk_tolerance = GJK_TOLERANCE
+    return req
+
+
+_DISTANCE = _distance_request()
+_COLLISION = _collision_request()
+
+
 def exact_distance(g1, T1: np.ndarray, g2, T2: np.ndarray) -> float:
-    """coal's distance between two placed geometries (negative: penetration depth)."""
-    req, res = coal.DistanceRequest(), coal.DistanceResult()
-    return float(coal.distance(g1, transform(T1), g2, transform(T2), req, res))
+    """coal's distance between two placed geometries (negative: penetration depth). Each call
+    starts from coal's default guess (no state kept between calls)."""
+    res = coal.DistanceResult()
+    return float(coal.distance(g1, transform(T1), g2, transform(T2), _DISTANCE, res))
 
 
 def collide(g1, T1: np.ndarray, g2, T2: np.ndarray) -> bool:
     """Whether two placed geometries touch or overlap (coal collide, no margin)."""
-    req, res = coal.CollisionRequest(), coal.CollisionResult()
-    return bool(coal.collide(g1, transform(T1), g2, transform(T2), req, res))
+    res = coal.CollisionResult()
+    return bool(coal.collide(g1, transform(T1), g2, transform(T2), _COLLISION, res))

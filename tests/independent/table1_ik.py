@@ -53,17 +53,12 @@ class Table1Arm:
             out.append(T[:3, 3])
         return np.array(out)
 
-    def self_motion(self, p: np.ndarray, step_deg: float = 1.5) -> np.ndarray:
-        """Every configuration (M, 5) within the limits reaching point p [m], with θ4 and θ5 on
-        a grid of ``step_deg`` and θ2, θ3 in closed form."""
+    def solve(self, p: np.ndarray, T4: np.ndarray, T5: np.ndarray) -> list[np.ndarray]:
+        """The configurations reaching point p [m] for each (θ4, θ5) pair, in four branches
+        (θ1 = φ or φ + 180°, elbow up or down), unfiltered by limits; unreachable rows dropped.
+        """
         a2, a3, a4, a5 = self.a[1:]
-        t4 = np.deg2rad(
-            np.arange(np.rad2deg(self.lower[3]), np.rad2deg(self.upper[3]) + 1e-9, step_deg)
-        )
-        t5 = np.deg2rad(
-            np.arange(np.rad2deg(self.lower[4]), np.rad2deg(self.upper[4]) + 1e-9, step_deg)
-        )
-        T4, T5 = (g.ravel() for g in np.meshgrid(t4, t5, indexing="ij"))
+        T4, T5 = np.asarray(T4, dtype=float), np.asarray(T5, dtype=float)
         w = a3 + a4 * np.exp(1j * T4) + a5 * np.exp(1j * (T4 + T5))
         L2, beta = np.abs(w), np.angle(w)
         phi = np.arctan2(p[1], p[0])
@@ -78,11 +73,20 @@ class Table1Arm:
                 gamma = sign * np.arccos(np.clip(c[ok], -1, 1))
                 t2 = np.angle(z) - np.arctan2(L2[ok] * np.sin(gamma), a2 + L2[ok] * np.cos(gamma))
                 t3 = gamma - beta[ok]
-                Q = np.column_stack(
-                    [np.full(ok.sum(), theta1), _wrap(t2), _wrap(t3), T4[ok], T5[ok]]
-                )
-                out.append(Q)
-        Q = np.vstack(out) if out else np.zeros((0, 5))
+                theta = np.full(ok.sum(), theta1)
+                out.append(np.column_stack([theta, _wrap(t2), _wrap(t3), T4[ok], T5[ok]]))
+        return out
+
+    def self_motion(self, p: np.ndarray, step_deg: float = 1.5) -> np.ndarray:
+        """Every configuration (M, 5) within the limits reaching point p [m], with θ4 and θ5 on
+        a grid of ``step_deg`` from their lower limits and θ2, θ3 in closed form."""
+
+        def grid(k: int) -> np.ndarray:
+            lo, hi = np.rad2deg(self.lower[k]), np.rad2deg(self.upper[k])
+            return np.deg2rad(np.arange(lo, hi + 1e-9, step_deg))
+
+        T4, T5 = (g.ravel() for g in np.meshgrid(grid(3), grid(4), indexing="ij"))
+        Q = np.vstack(self.solve(p, T4, T5))
         lo, hi = self.lower - 1e-12, self.upper + 1e-12
         inside = np.all(np.greater_equal(Q, lo) & np.less_equal(Q, hi), axis=1)
         return Q[inside]
