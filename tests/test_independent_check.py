@@ -413,6 +413,13 @@ def test_continuity_reach_limits_and_tour_length_faults(tmp_path, line_case):
         edit=lambda plan: plan["tour"].__setitem__("length", plan["tour"]["length"] * 1.001)
     )
     assert found == {"tour"}, report.summary()
+    # per-motion ee_path_length: cross-checked against the segment, summed into tour.length
+    ends = Kinematics(load_urdf(URDF), JOINTS).frame_position(np.deg2rad([W[0], W[-1]]), "tool")
+    seg = float(np.linalg.norm(ends[1] - ends[0]) * 1e3)
+    found, report = faults([good[0], (0, 1, W, {"ee_path_length": seg})])
+    assert found == set(), report.summary()
+    found, report = faults([good[0], (0, 1, W, {"ee_path_length": seg + 1.0})])
+    assert found == {"tour"} and len(report.failures) == 2, report.summary()
     # a motion that goes somewhere else than the tour says
     found, report = faults([good[0], (0, 0, [W[0], W[0]], {}), (0, 1, W, {})])
     assert found == set(), report.summary()  # a zero-length stay at target 0 is harmless
