@@ -1,0 +1,180 @@
+"""Acceptance: `swarmplan plan` on 20 random Table-1 scenes, judged by the independent checker.
+
+Every scene (tests/independent/random_scenes.py) has a whole-arm configuration 3 mm clear at
+every target, found by an exhaustive search that shares no code with the planner, and cylinders
+standing on the edges of the obstacle-free optimal tour. A planner passes when it plans at least
+19 of 20 (exit 0), every plan it calls complete passes `check_plan` with no failure, every exit 1
+names a target or a motion and why, and no exit 1 calls a target impossible that the scene
+shows to be reachable 3 mm clear.
+
+The checker also judges today's plans of the repository's scenes.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import re
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+from conftest import SCENES
+from independent.check_plan import CheckReport, check_plan
+from independent.random_scenes import generate_scene
+
+from swarmplan.cli import main
+
+SEEDS = range(20)
+# The planner of 2026-12-15 (39f2478) on these seeds: exit 0 while line motions leave their
+# segments by 1.4–496 mm (its own line_error says so) ...
+FALSE_CLAIM_SEEDS = [0, 2, 4, 5, 6, 8, 10, 12, 17]
+# ... and exit 1 saying targets 2 and 11 of seed 9 have no clear configuration (-5.4 and -10.6
+# mm), although the scene records ones 9.2 and 4.0 mm clear (its own ArmChecker agrees).
+FALSE_IMPOSSIBLE_SEEDS = [9]
+TARGET_CLAIM = re.compile(r"^target (\d+)\b.*\b(clear|unreachable|collid)")
+RECORDED = re.compile(r"^# target (\d+): q = \[([^\]]*)\], clearance ([-\d.]+) mm", re.M)
+NAMES = re.compile(r"\b(target \d+|motion)\b")
+REASON = re.compile(
+    r"\b(collides|collision|unreachable|not clear|clearance|blocked|cannot|impossible|fails"
+    r"|leaves|exceeds|no (clear|configuration|path|motion|way))\b"
+)
+
+
+@dataclass
+class Run:
+    seed: int | str
+    scene: Path
+    out: Path
+    code: int
+    stderr: str
+    seconds: float
+    report: CheckReport | None
+    check_seconds: float = 0.0
+
+    def line(self) -> str:
+        head = f"{self.seed}: exit {self.code} in {self.seconds:.1f} s"
+        if self.report is not None:
+            head += f" (check {self.check_seconds:.1f} s)"
+        if self.report is None:
+            return f"{head}; {self.stderr.strip()}"
+        return f"{head}; {self.report.summary()}"
+
+
+def plan_and_check(scene: Path, out: Path, *extra: str, seed: int | str = "") -> Run:
+    stderr = io.StringIO()
+    t0 = time.perf_counter()
+    with contextlib.redirect_stderr(stderr), contextlib.redirect_stdout(io.StringIO()):
+        code = main(["plan", str(scene), "--out", str(out), *extra])
+    seconds = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    report = check_plan(out / "plan.json") if code == 0 else None
+    check_seconds = time.perf_counter() - t0
+    return Run(seed, scene, out, code, stderr.getvalue(), seconds, report, check_seconds)
+
+
+def false_target_claims(run: Run) -> list[str]:
+    """Problems that call a target unreachable or not clear although the scene file records a
+    configuration reaching it ≥ 3 mm clear (found by the generator, checked with coal)."""
+    recorded = {
+        int(m.group(1)): float(m.group(3)) for m in RECORDED.finditer(run.scene.read_text())
+    }
+    plan = run.out / "plan.json"
+    problems = json.loads(plan.read_text())["problems"] if plan.exists() else [run.stderr]
+    out = []
+    for problem in problems:
+        m = TARGET_CLAIM.match(problem)
+        if m and recorded.get(int(m.group(1)), -1.0) >= 3.0:
+            out.append(f"{problem} [the scene records a {recorded[int(m.group(1))]} mm clear one]")
+    return out
+
+
+class Runner:
+    """Plans each seed once per session (the 20-scene tests and the regressions share it)."""
+
+    def __init__(self, base: Path):
+        self.base = base
+        self.runs: dict[int, Run] = {}
+
+    def run(self, seed: int) -> Run:
+        if seed not in self.runs:
+            scene = generate_scene(seed, self.base / "scenes")
+            self.runs[seed] = plan_and_check(scene, self.base / f"plan_{seed}", seed=seed)
+        return self.runs[seed]
+
+
+@pytest.fixture(scope="session")
+def runner(tmp_path_factory) -> Runner:
+    return Runner(tmp_path_factory.mktemp("random_scenes"))
+
+
+@pytest.fixture(scope="session")
+def random_runs(runner) -> list[Run]:
+    return [runner.run(seed) for seed in SEEDS]
+
+
+def _table(runs: list[Run]) -> str:
+    return "\n".join(r.line() for r in runs)
+
+
+@pytest.mark.slow
+def test_planner_plans_at_least_19_of_20_random_scenes(random_runs):
+    planned = [r for r in random_runs if r.code == 0]
+    assert len(planned) >= 19, f"{len(planned)} of 20 exit 0:\n{_table(random_runs)}"
+
+
+@pytest.mark.slow
+def test_every_complete_random_plan_passes_the_independent_check(random_runs):
+    rejected = [r for r in random_runs if r.code == 0 and not r.report.ok]
+    assert not rejected, (
+        f"{len(rejected)} plans exit 0 but fail the independent check:\n{_table(rejected)}"
+    )
+
+
+@pytest.mark.slow
+def test_every_failed_random_plan_names_a_target_or_motion_and_why(random_runs):
+    failed = [r for r in random_runs if r.code == 1]
+    unclear = [
+        r
+        for r in failed
+        if len(r.stderr.strip().splitlines()) != 1
+        or not (NAMES.search(r.stderr) and REASON.search(r.stderr))
+    ]
+    assert not unclear, f"exit 1 without a target/motion and reason:\n{_table(unclear)}"
+    assert all(r.code in (0, 1) for r in random_runs), _table(random_runs)
+
+
+@pytest.mark.slow
+def test_no_random_plan_calls_a_provably_clear_target_impossible(random_runs):
+    claims = {r.seed: false_target_claims(r) for r in random_runs if r.code == 1}
+    claims = {seed: c for seed, c in claims.items() if c}
+    assert not claims, "\n".join(f"seed {seed}: {c}" for seed, c in claims.items())
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", FALSE_IMPOSSIBLE_SEEDS)
+def test_regression_random_scene_false_impossible_target(runner, seed):
+    run = runner.run(seed)
+    assert run.code == 0 or not false_target_claims(run), false_target_claims(run)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", FALSE_CLAIM_SEEDS)
+def test_regression_random_scene_false_claim(runner, seed):
+    """Seeds where the planner exited 0 with line motions that leave their segments (see
+    FALSE_CLAIM_SEEDS): exit 0 must mean the plan passes the independent check."""
+    run = runner.run(seed)
+    assert run.code != 0 or run.report.ok, run.line()
+
+
+@pytest.mark.parametrize(
+    "name,extra",
+    [("paper", ["--link-margin", "1"]), ("ur5_cell", []), ("panda_shelf", [])],
+)
+def test_repo_scene_plans_pass_the_independent_check(name, extra, tmp_path):
+    run = plan_and_check(SCENES / f"{name}.toml", tmp_path / name, *extra, seed=name)
+    assert run.code in (0, 1), run.line()
+    if run.code == 0:
+        assert run.report.ok, run.line()
