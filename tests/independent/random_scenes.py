@@ -92,13 +92,14 @@ def _search_grid(arm: _Arm, world: ArmWorld, p_mm: np.ndarray, step: float) -> n
     if not world.obstacles:
         ok = world.configs_clear(C[:256], threshold)
         return C[int(np.argmax(ok))] if ok.any() else None
-    lower, upper = world.obstacle_bounds(world.geometry_poses(C))
+    GP = world.geometry_poses(C)
+    lower, upper = world.obstacle_bounds(GP)
     lb, ub = lower.min(axis=(1, 2)), upper.min(axis=(1, 2))
     idx = np.flatnonzero(ub >= threshold)
     idx = idx[np.argsort(-lb[idx], kind="stable")]
     for start in range(0, len(idx), 64):
         batch = idx[start : start + 64]
-        ok = world.configs_clear(C[batch], threshold)
+        ok = world.configs_clear(C[batch], threshold, GP[batch], lower[batch])
         if ok.any():
             return C[batch[int(np.argmax(ok))]]
     return None

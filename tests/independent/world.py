@@ -202,10 +202,17 @@ class ArmWorld:
                 out.self_hits.append((n, p))
         return out
 
-    def configs_clear(self, Q: np.ndarray, threshold: float) -> np.ndarray:
-        """Per configuration: every link ≥ ``threshold`` from every obstacle, no self-touch."""
-        GP = self.geometry_poses(Q)
-        lower, _ = self.obstacle_bounds(GP)
+    def configs_clear(
+        self,
+        Q: np.ndarray,
+        threshold: float,
+        GP: np.ndarray | None = None,
+        lower: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """Per configuration: every link ≥ ``threshold`` from every obstacle, no self-touch
+        (``GP``, ``lower``: this batch's geometry poses and lower bounds, when known)."""
+        GP = self.geometry_poses(Q) if GP is None else GP
+        lower = self.obstacle_bounds(GP)[0] if lower is None else lower
         ok = np.ones(len(GP), dtype=bool)
         for n, g, o in np.argwhere(lower < threshold):
             if ok[n] and self.pair_distance(GP[n], g, o) < threshold:
