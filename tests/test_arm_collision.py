@@ -264,7 +264,25 @@ def test_first_collision_names_the_segment(robot):
     assert clear.clear and clear.first_collision is None
     ends = checker.check_batch(W[:2]).min_distance
     assert clear.min_clearance <= ends.min() + 1e-12
-    assert clear.clearance_bound == pytest.approx(clear.min_clearance - 0.001)
+    # The proven bound (interval bounds, bisected where weak) is at least the old one,
+    # min_clearance - step / 2, at most the samples' minimum, and keeps link_margin.
+    assert clear.min_clearance - 0.001 <= clear.clearance_bound <= clear.min_clearance
+    assert clear.clearance_bound >= checker.link_margin
+
+
+def test_proven_clearance_bound_holds_at_any_density(robot):
+    """Sampled 200x more densely (independent of the interval bounds), no point of a clear
+    motion is closer than its proven bound; a motion grazing the margin is bisected, not
+    accepted on its samples."""
+    plate = Box("plate", np.array([0.35, 0.0, 0.06]), np.array([0.05, 0.001, 0.05]), np.zeros(3))
+    for margin in (0.0, 0.004):
+        checker = ArmChecker(robot, build_obstacles([plate]), link_margin=margin)
+        W = np.array([[-0.6, 0.3, 0, 0, 0], [-0.3, 0.0, 0, 0, 0], [-0.12, 0.0, 0.2, 0, 0]])
+        m = checker.motion_clear(W)
+        assert m.clear and m.clearance_bound >= margin
+        dense = np.vstack([np.linspace(a, b, 4001) for a, b in zip(W[:-1], W[1:], strict=True)])
+        d = checker.check_batch(dense).min_distance
+        assert d.min() >= m.clearance_bound - 1e-12
 
 
 def test_paper_motion_through_table2(paper_scene):

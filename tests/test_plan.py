@@ -1,10 +1,12 @@
 """`swarmplan plan` end to end on the paper scene (5 mm and 1 mm link margins), UR5 and Panda.
 
-Independent references: Pinocchio FK of every written configuration, the exact tour solver, the
-straight end-effector lines, and an analytic bound on how far the Table-1 arm can stay from a
-cylinder: the arm lies in the vertical plane through the base axis at the target's azimuth, so no
-link can be farther from a cylinder than (distance of its axis to that plane) − its radius − the
-link radius, whenever the plane passes the cylinder at a height below its top.
+Independent references: Pinocchio FK of every written configuration, the straight segments of
+line motions (checked here at every waypoint, by the independent checker of
+``tests/independent`` at every point), sums recomputed from the written motions, and an analytic
+bound on how far the Table-1 arm can stay from a cylinder: the arm lies in the vertical plane
+through the base axis at the target's azimuth, so no link can be farther from a cylinder than
+(distance of its axis to that plane) − its radius − the link radius, whenever the plane passes
+the cylinder at a height below its top.
 """
 
 from __future__ import annotations
@@ -49,20 +51,31 @@ def _check_targets_reached(plan, robot: Robot, scale: float):
 
 
 def _check_motions(plan, robot: Robot, scale: float):
+    """Continuity, kinds, line motions on their segments (at the waypoints) [m]."""
     by_index = {t["index"]: np.deg2rad(t["q_deg"]) for t in plan["targets"]}
-    start = np.deg2rad(plan["start_deg"])
+    points = {t["index"]: np.asarray(t["position"]) * scale for t in plan["targets"]}
+    tolerance = plan["line_tolerance"] * scale
+    q = np.deg2rad(plan["start_deg"])
     for m in plan["motions"]:
         W = np.deg2rad(m["waypoints_deg"])
-        q_from = start if m["from"] == "start" else by_index[m["from"]]
-        assert np.allclose(W[0], q_from, atol=1e-9) and np.allclose(
-            W[-1], by_index[m["to"]], atol=1e-9
-        )
+        assert m["kind"] in ("line", "free", "reconfigure") and m["clear"], m
+        assert np.allclose(W[0], q, atol=1e-9)  # it starts where the arm is
+        if m["from"] != "start":  # and every target is left in the configuration written for it
+            assert np.allclose(W[0], by_index[m["from"]], atol=1e-9) or m["kind"] == "reconfigure"
+        q = W[-1]
         P = robot.fk_batch(W)
-        a, b = P[0], P[-1]
-        u = (b - a) / np.linalg.norm(b - a)
-        off = (P - a) - np.outer((P - a) @ u, u)
-        assert np.max(np.linalg.norm(off, axis=1)) < 1e-6  # on the straight segment [m]
-        assert np.all(np.diff((P - a) @ u) > -1e-9)  # and moving forward along it
+        if m["to"] != "start":
+            assert np.linalg.norm(P[-1] - points[m["to"]]) < 1e-9
+        if m["kind"] == "line":
+            a, b = points[m["from"]], points[m["to"]]
+            u = (b - a) / np.linalg.norm(b - a)
+            off = (P - a) - np.outer((P - a) @ u, u)
+            assert np.max(np.linalg.norm(off, axis=1)) <= tolerance  # on the segment
+            along = (P - a) @ u
+            assert along.min() > -tolerance and along.max() < np.linalg.norm(b - a) + tolerance
+            assert m["ee_path_length"] == pytest.approx(np.linalg.norm(b - a) / scale)
+        elif m["kind"] == "reconfigure":
+            assert np.max(np.linalg.norm(P - points[m["to"]], axis=1)) <= tolerance
 
 
 def _clearance_bound_mm(target_mm, center_mm, radius_mm):
@@ -98,25 +111,38 @@ def test_plan_html_page_holds_the_scene_and_animation(paper_1mm):
     assert "<html" in page and "meshcat" in page.lower() and len(page) > 100_000
 
 
+TODAY_ARM_AWARE_MM = 2071.898
+"""The single-configuration planner's arm-aware tour of the paper scene at 1 mm (the exact
+optimum once the edges its tracked lines could not follow were blocked)."""
+TODAY_MOVEMENT_DEG = 1140.0
+"""Its joint movement (Σ|Δθ| from the start through every target)."""
+
+
 def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
     code, plan, _ = paper_1mm
     scene = load_scene(SCENES / "paper.toml")
     assert code == 0 and plan["ok"] is True and plan["problems"] == []
     assert plan["unit"] == "mm" and plan["link_margin"] == pytest.approx(1.0)
+    assert plan["method"] == "sets" and plan["line_tolerance"] == pytest.approx(1.0)
     tour = plan["tour"]
     assert sorted(tour["order"]) == list(range(15)) and tour["order"][0] == 0
-    assert tour["length"] == pytest.approx(tour["optimal_length"], rel=1e-12)
     assert tour["segment_optimal_length"] == pytest.approx(1931.7726, abs=1e-3)
-    assert tour["segment_optimal_length"] <= tour["length"] < PAPER_TOUR_LENGTH_MM
-    # the written length is the length of the written order (independent sum)
-    pts = scene.targets[tour["order"] + [tour["order"][0]]] * 1e3
-    assert np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)) == pytest.approx(tour["length"])
-    assert all(m["clear"] and m["min_clearance"] >= 1.0 for m in plan["motions"])
-    assert len(plan["motions"]) == 16  # start → 15 targets → back to the first
+    # No end-effector tour is shorter than the straight segments; this one beats the single-
+    # configuration planner's arm-aware tour and the paper's (which collides).
+    assert tour["segment_optimal_length"] - 1e-6 <= tour["length"] <= TODAY_ARM_AWARE_MM
+    assert tour["length"] < PAPER_TOUR_LENGTH_MM
+    # the written length is the sum of the motions' end-effector paths between targets
+    between = [m["ee_path_length"] for m in plan["motions"] if "start" not in (m["from"], m["to"])]
+    assert sum(between) == pytest.approx(tour["length"], rel=1e-12)
+    assert tour["ordering_length"] == pytest.approx(tour["optimal_length"], rel=1e-9)
+    assert all(m["clear"] and m["clearance_bound"] >= 1.0 - 1e-9 for m in plan["motions"])
+    assert plan["motions"][0]["from"] == "start" and plan["motions"][0]["kind"] == "free"
     _check_targets_reached(plan, scene.robot, scene.scale)
     _check_motions(plan, scene.robot, scene.scale)
-    # far less joint movement than the paper's Table 2 (2100.8 deg in its order)
-    assert plan["total_movement_deg"] < 0.7 * 2100.8
+    # at most the single-configuration planner's joint movement, far below Table 2's 2100.8 deg
+    assert plan["total_movement_deg"] <= TODAY_MOVEMENT_DEG
+    selection = plan["configurations"]
+    assert selection["movement_deg"] <= selection["greedy_movement_deg"] + 1e-6
 
 
 @pytest.mark.parametrize("name", ["ur5_cell", "panda_shelf"])
@@ -124,7 +150,7 @@ def test_stock_arm_scenes_plan_end_to_end(name, tmp_path_factory):
     code, plan, _ = _run(tmp_path_factory, name)
     scene = load_scene(SCENES / f"{name}.toml")
     assert code == 0 and plan["ok"], plan["problems"]
-    assert all(m["clear"] for m in plan["motions"])
+    assert all(m["clear"] for m in plan["motions"]) and plan["method"] == "sets"
     _check_targets_reached(plan, scene.robot, scene.scale)
     _check_motions(plan, scene.robot, scene.scale)
 

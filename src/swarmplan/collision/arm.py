@@ -8,7 +8,9 @@ plus every obstacle (on the universe joint, at its world pose). Collision pairs:
 - self-collision: every pair of robot geometries on joints that are neither the same joint nor
   parent and child (several geometry objects hang on one joint: the Table-1 tool sphere sits on
   joint 5 through a fixed joint), minus the pairs an SRDF disables (``robot.srdf_path``). Self
-  pairs use no margin: links may come close but not touch.
+  pairs use a small margin, ``self_margin`` (by default the motion check's sampling step,
+  ``link_margin / 2`` or 1 mm): links may come close but not that close, which is what lets
+  :func:`~swarmplan.collision.motion.motion_clear` prove that they never touch between samples.
 
 :meth:`ArmChecker.check_batch` is the batched path swarms and motions call: the booleans come
 from ``pin.computeCollisionsInParallel`` on a ``GeometryPool`` (C++ threads, no Python per
@@ -45,7 +47,7 @@ import numpy as np
 import pinocchio as pin
 
 from swarmplan.collision.bounds import PairBounds, lever_arms
-from swarmplan.collision.motion import MotionCheck, motion_clear
+from swarmplan.collision.motion import MotionCheck, motion_clear, motion_step
 from swarmplan.collision.obstacles import CoalObstacle
 
 PARALLEL_MIN_BATCH = 4096
@@ -131,12 +133,14 @@ class ArmChecker:
         link_margin: float = 0.0,
         n_threads: int | None = None,
         convex_hulls: bool = True,
+        self_margin: float | None = None,
     ) -> None:
         if link_margin < 0:
             raise ValueError(f"link_margin must be >= 0, got {link_margin}")
         self.robot = robot
         self.obstacles = tuple(obstacles)
         self.link_margin = float(link_margin)
+        self.self_margin = float(motion_step(link_margin) if self_margin is None else self_margin)
         self.n_threads = max(1, int(n_threads or os.cpu_count() or 1))
         model = robot.model
         self._model = model
@@ -207,7 +211,8 @@ class ArmChecker:
 
     def _set_margins(self, gd: pin.GeometryData) -> None:
         for k, is_obstacle in enumerate(self._is_obstacle_pair):
-            gd.collisionRequests[k].security_margin = self.link_margin if is_obstacle else 0.0
+            margin = self.link_margin if is_obstacle else self.self_margin
+            gd.collisionRequests[k].security_margin = margin
 
     @property
     def collision_pairs(self) -> list[tuple[str, str]]:
@@ -228,6 +233,12 @@ class ArmChecker:
         k = pin.computeDistances(self._model, self._data, dm, dd, q)
         pair = dm.collisionPairs[k]
         return float(dd.distanceResults[k].min_distance), pair.first, pair.second
+
+    def is_clear(self, q: np.ndarray) -> bool:
+        """Whether one configuration ``q`` is clear (the booleans of :meth:`check`, fastest)."""
+        q = self._check_q(q)
+        gm, gd = self.geometry_model, self.geometry_data
+        return not pin.computeCollisions(self._model, self._data, gm, gd, q, True)
 
     def check(self, q: np.ndarray) -> ConfigCheck:
         """Check one configuration ``q`` [rad or m]: clearance and the closest link/obstacle."""

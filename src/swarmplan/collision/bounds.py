@@ -176,3 +176,29 @@ class PairBounds:
         per_obstacle -= self._radius[None, :, None] + BOUND_SLACK
         links, obstacles = self._pairs
         return per_obstacle[:, links, obstacles]
+
+
+def ee_lever_arms(robot) -> np.ndarray:
+    """Per moving joint, a bound on the end-effector point's distance from its axis [m/rad].
+
+    The end-effector point moves with speed at most ``Σ_j L_j |q̇_j|``: ``L_j`` is the length of
+    the kinematic chain from joint ``j``'s origin to the end-effector frame (the norms of the
+    joint placements downstream of ``j`` plus the frame's offset, plus the largest travel of any
+    prismatic joint in between), which bounds that distance at every configuration. ``L_j = 1``
+    for a prismatic ``j``.
+    """
+    model = robot.model
+    kinds = robot.joint_kinds
+    reach = np.maximum(np.abs(robot.lower), np.abs(robot.upper))
+    frame = model.frames[robot.ee_frame_id]
+    chain = float(np.linalg.norm(frame.placement.translation))
+    levers = np.zeros(model.nq)
+    k = frame.parentJoint
+    while k > 0:
+        idx = model.joints[k].idx_q
+        levers[idx] = 1.0 if kinds[idx] == "prismatic" else chain
+        chain += float(np.linalg.norm(model.jointPlacements[k].translation))
+        if kinds[idx] == "prismatic":
+            chain += float(reach[idx])
+        k = model.parents[k]
+    return levers

@@ -132,6 +132,61 @@ def project(
     return q, err, steps
 
 
+def project_batch(
+    robot,
+    targets: np.ndarray,
+    Q0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    goal: float = 1e-11,
+    max_steps: int = 40,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Levenberg–Marquardt on the position error of many configurations at once.
+
+    The batched counterpart of :func:`project` (:meth:`~swarmplan.robot.Robot.jacobian_batch`
+    gives every Jacobian in one call): minimum-norm damped steps, a step kept per row only
+    when its error falls, the damping adapted per row, every iterate clipped to the limits.
+
+    Args:
+        robot: The arm.
+        targets: Target position(s), shape (3,) or (N, 3) [m].
+        Q0: Start configurations, shape (N, nq) [rad or m].
+        lower: Lower joint limits, shape (nq,).
+        upper: Upper joint limits, shape (nq,).
+        goal: Rows stop once their error is at most this [m].
+        max_steps: Step cap.
+
+    Returns:
+        ``(Q, error)``: the configurations (N, nq) and their position errors (N,) [m].
+    """
+    Q = np.clip(np.array(Q0, dtype=float), lower, upper)
+    T = np.broadcast_to(np.asarray(targets, dtype=float), (len(Q), 3))
+    P, J = robot.jacobian_batch(Q)
+    E = T - P
+    err = np.linalg.norm(E, axis=1)
+    mu = np.full(len(Q), 1e-6)
+    eye = np.eye(3)
+    for _ in range(max_steps):
+        active = np.flatnonzero((err > goal) & (mu <= 1e2))
+        if not active.size:
+            break
+        Ja, Ea = J[active], E[active]
+        A = Ja @ Ja.transpose(0, 2, 1) + mu[active, None, None] * eye
+        dq = (Ja.transpose(0, 2, 1) @ np.linalg.solve(A, Ea[:, :, None]))[:, :, 0]
+        norm = np.linalg.norm(dq, axis=1, keepdims=True)
+        dq *= np.minimum(1.0, 1.0 / np.maximum(norm, 1e-300))
+        Qn = np.clip(Q[active] + dq, lower, upper)
+        Pn, Jn = robot.jacobian_batch(Qn)
+        En = T[active] - Pn
+        errn = np.linalg.norm(En, axis=1)
+        better = errn < err[active]
+        keep = active[better]
+        Q[keep], J[keep], E[keep], err[keep] = Qn[better], Jn[better], En[better], errn[better]
+        mu[keep] = np.maximum(mu[keep] * 0.1, 1e-12)
+        mu[active[~better]] *= 10.0
+    return Q, err
+
+
 def polish(problem: IKProblem, q0: np.ndarray, max_iterations: int) -> np.ndarray:
     """Minimum movement on the target's solution manifold near ``q0`` (SLSQP).
 

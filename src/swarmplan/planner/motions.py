@@ -1,26 +1,96 @@
-"""Motions stage: track every leg along its straight end-effector line and check the whole arm.
+"""Motions stage: every motion checked by its kind, as it will be executed.
 
-Motions run start → first target → … → last (→ first when closed). Between two targets the end
-effector follows the straight segment that the ordering checked
-(:func:`~swarmplan.planner.line_tracking.track_line`, steps of at most ``[plan] spacing``); from
-the start configuration it follows the straight line from where the end effector starts. Every
-motion is checked as joint-space lines between its waypoints with
-:meth:`~swarmplan.collision.ArmChecker.motion_clear`; a motion that collides is reported, never
+:func:`checked_motion` is the one check every motion of a plan goes through, whatever produced
+it: the whole arm along every joint-space line between the waypoints (proven ≥ ``link_margin``,
+:func:`~swarmplan.collision.motion.motion_clear`), and for ``line`` and ``reconfigure`` motions
+the end effector within ``[plan] line_tolerance`` of its segment or its target at every point
+(:func:`~swarmplan.collision.ee_path.ee_path_check`). A motion that fails is reported, never
 written as clear.
+
+:func:`assemble` turns a :class:`~swarmplan.planner.selection.Selection` into motions: each leg's
+line, free or reconfigure motion. (A line motion may begin or end by settling the arm into its
+configuration at the segment's end point, the end effector held there: that is on the segment,
+so it stays part of the line.) The single-configuration
+method's tracked lines (:func:`track`, :func:`plan_motions`) are checked the same way.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from swarmplan.collision.bounds import ee_lever_arms
+from swarmplan.collision.ee_path import ee_path_check, ee_path_length
 from swarmplan.ik import SequenceResult
 from swarmplan.planner.line_tracking import track_line
-from swarmplan.planner.result import Motion
+from swarmplan.planner.result import Motion, MotionKind
+from swarmplan.planner.selection import START, Selection
 from swarmplan.planner.setup import PlanContext
 
 CLEARANCE_BUFFERS = (None, 0.02, 0.06)
-"""Tracking attempts per leg: without the clearance push, then with it starting this far above
-``link_margin`` [m]; the first clear attempt (else the clearest) is kept."""
+"""Tracking attempts per leg (``single`` method): without the clearance push, then with it
+starting this far above ``link_margin`` [m]; the first clear attempt (else the clearest) is kept."""
+
+
+def _point(ctx: PlanContext, stop: int | None, q: np.ndarray) -> np.ndarray:
+    """Where the end effector is at a stop: the target's point, or at the start configuration."""
+    return ctx.robot.fk(q) if stop is None else ctx.scene.targets[stop]
+
+
+def checked_motion(
+    ctx: PlanContext,
+    start: int | None,
+    end: int | None,
+    kind: MotionKind,
+    waypoints: np.ndarray,
+) -> Motion:
+    """Check one motion by its kind (see the module docstring) and record what was measured.
+
+    Args:
+        ctx: The plan's context.
+        start: Target index the motion leaves (``None``: the start configuration).
+        end: Target index it reaches (``None``: the start configuration).
+        kind: ``"line"``, ``"free"`` or ``"reconfigure"``.
+        waypoints: Configurations, shape (M, nq) [rad or m].
+    """
+    W = np.atleast_2d(np.asarray(waypoints, dtype=float))
+    robot, checker = ctx.robot, ctx.checker
+    levers = ee_lever_arms(robot)
+    arm = checker.motion_clear(W)
+    if kind == "free":
+        line_error, within = float("nan"), True
+        length = ee_path_length(robot, levers, W)
+    else:
+        a = _point(ctx, start, W[0])
+        b = a if kind == "reconfigure" else _point(ctx, end, W[-1])
+        ee = ee_path_check(robot, levers, W, a, b, ctx.settings.line_tolerance)
+        line_error, within = ee.deviation_bound, ee.within
+        if not within:
+            line_error = ee.max_deviation
+        length = float(np.linalg.norm(b - a))  # the segment it follows (0: it stays put)
+    return Motion(
+        start=start,
+        end=end,
+        kind=kind,
+        waypoints=W,
+        clear=bool(arm.clear and within),
+        min_clearance=float(arm.min_clearance),
+        clearance_bound=float(arm.clearance_bound),
+        collision=arm.first_collision,
+        line_error=float(line_error),
+        within_tolerance=bool(within),
+        ee_path_length=float(length),
+        joint_path_length=float(np.abs(np.diff(W, axis=0)).sum()),
+    )
+
+
+def assemble(ctx: PlanContext, selection: Selection) -> tuple[Motion, ...]:
+    """The checked motions of a selection, in execution order (see the module docstring)."""
+    motions: list[Motion] = []
+    for leg in selection.legs:
+        start = None if leg.start == START else leg.start
+        end = None if leg.end == START else leg.end
+        motions.append(checked_motion(ctx, start, end, leg.kind, leg.motion.waypoints))
+    return tuple(motions)
 
 
 def track(
@@ -31,7 +101,7 @@ def track(
     q_b: np.ndarray,
     spacing: float,
 ) -> Motion:
-    """Track one leg; if it collides, again with the clearance push, then a wider buffer.
+    """Track one leg (``single`` method); if it collides, again with the clearance push.
 
     Args:
         ctx: The plan's context.
@@ -55,17 +125,7 @@ def track(
             clearance_margin=checker.link_margin,
             clearance_buffer=buffer or 0.0,
         )
-        check = checker.motion_clear(tracked.waypoints)
-        motion = Motion(
-            start,
-            end,
-            tracked.waypoints,
-            bool(check.clear),
-            float(check.min_clearance),
-            check.first_collision,
-            tracked.max_line_error,
-            tracked.joint_space_tail,
-        )
+        motion = checked_motion(ctx, start, end, "line", tracked.waypoints)
         if best is None or (motion.clear, motion.min_clearance) > (best.clear, best.min_clearance):
             best = motion
         if motion.clear:
@@ -74,7 +134,7 @@ def track(
 
 
 def plan_motions(ctx: PlanContext, sequence: SequenceResult) -> tuple[Motion, ...]:
-    """Every motion of the plan, in execution order (see the module docstring)."""
+    """Every tracked line of the ``single`` method, in execution order."""
     configs = [s.result.q for s in sequence.steps]
     ends = [s.index for s in sequence.steps]
     legs: list[tuple[int | None, int, np.ndarray, np.ndarray]] = [
@@ -87,7 +147,7 @@ def plan_motions(ctx: PlanContext, sequence: SequenceResult) -> tuple[Motion, ..
 
 
 def edge_motion_clear(ctx: PlanContext, sequence: SequenceResult, spacing: float):
-    """A judge for :func:`~swarmplan.planner.ordering.screen_edges`.
+    """A judge for :func:`~swarmplan.planner.ordering.screen_edges` (``single`` method).
 
     It tells whether the arm follows the edge (i, j) clear between ``sequence``'s configurations
     of i and j (a coarser ``spacing`` suffices: the check itself samples densely).

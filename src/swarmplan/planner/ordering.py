@@ -123,3 +123,56 @@ def screen_edges(
         for i, j in todo:
             (verified.add if edge_clear(i, j) else new.add)((i, j))
     return new
+
+
+MAX_ORDER_ROUNDS = 60
+"""Most re-orderings while edges are being judged (each judges the new edges a tour uses)."""
+
+
+def order_on_motions(ctx: PlanContext, judge: Callable[[int, int], float]) -> TourResult:
+    """Order the targets on what the arm's motions cost, judging only the edges tours use.
+
+    Every edge starts at its segment's length, a lower bound of any end-effector path between
+    the two targets (the paper's blocked pairs too, unless ``[plan] motions = "line"``). A round
+    solves the tour problem, judges the edges of that tour not judged yet (``judge(i, j)``: the
+    edge's cost, inf when no motion can join the targets) and solves again, until a tour uses
+    only judged edges. When the exact solver can run, its rounds come first (they are fast and
+    judge the edges that good tours use; its final tour is optimal for the judged costs, since
+    every edge it does not use costs at least its lower bound); then the scene's ``[order]``
+    solver (MACO by default) orders on the judged costs, with rounds of its own.
+
+    Raises:
+        InfeasibleError: When no tour can be made of edges the arm can take (the message says
+            which target lacks neighbours).
+    """
+    scene = ctx.scene
+    lengths = np.linalg.norm(scene.targets[:, None, :] - scene.targets[None, :, :], axis=2)
+    if ctx.settings.motions == "line":
+        lengths = np.where(np.isfinite(ctx.matrix.lengths), lengths, np.inf)
+    judged: set[tuple[int, int]] = set()
+
+    def settle(solve: Callable[[TourProblem, int], TourResult]) -> TourResult:
+        for round_ in range(MAX_ORDER_ROUNDS):
+            tour = solve(tour_problem_from(ctx, lengths), round_)
+            todo = [
+                edge_key(a, b)
+                for a, b in tour_edges([int(i) for i in tour.order], scene.tour.closed)
+                if edge_key(a, b) not in judged
+            ]
+            if not todo:
+                break
+            for i, j in todo:
+                judged.add((i, j))
+                lengths[i, j] = lengths[j, i] = judge(i, j)
+        return tour
+
+    if ctx.exact_ok:
+        settle(lambda problem, _: solve_exact(problem))
+    return settle(lambda problem, round_: solve_order(ctx, problem, live=round_ == 0))
+
+
+def tour_problem_from(ctx: PlanContext, lengths: np.ndarray) -> TourProblem:
+    """The scene's tour problem on other edge costs [m] (inf: blocked)."""
+    from swarmplan.planner.setup import tour_problem
+
+    return tour_problem(ctx.scene, lengths)

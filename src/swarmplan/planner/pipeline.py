@@ -1,37 +1,42 @@
-"""The planner: scene → ordered tour → IK per target → tracked motions checked with the whole arm.
+"""The planner: configuration sets → arm-aware tour → one configuration each → checked motions.
 
 ``plan(scene, seed)`` runs every stage as a plain function call on typed values and returns a
 frozen :class:`Plan`; it never prints or draws (``progress`` is the only way out while it runs).
 
 Decisions the paper leaves open (each switchable in the scene's ``[plan]`` / ``[order]``):
 
-* **Order.** The tour comes from the scene's ``[order]`` solver (MACO, tuned preset, by default);
-  when the exact solver can run (n ≤ :data:`~swarmplan.tour.MAX_EXACT_NODES`) its optimum is
-  reported next to it as ``optimal_length`` (the gap is then known, never guessed).
-* **Where a closed tour starts and which way it runs.** It starts at the scene's ``tour.first``;
-  its direction (same length both ways) is the one with less total joint movement
-  (``[plan] direction``).
-* **Configurations.** IK per target in tour order from the start configuration, each from the
-  previous solution (:mod:`swarmplan.planner.configurations`). A target whose solution is not
-  clear is moved along its self-motion or solved again with the paper's larger swarm and the
-  whole-arm clearance penalty; the clear solution with the least movement wins, otherwise the
-  clearest one is kept and reported.
-* **Motions.** start → first target → … → last (→ first when closed). Between two targets the end
-  effector follows the straight segment that the ordering checked (:mod:`swarmplan.planner.
-  motions`); every motion is checked with the whole arm; a motion that collides is reported,
-  never written as clear.
-* **Arm-aware tour.** An edge whose motion collides although both end configurations are clear
-  is blocked and the targets are ordered again (``[plan] repair_tour``,
-  :func:`~swarmplan.planner.ordering.screen_edges`).
+* **Configurations.** Every target gets a set of distinct whole-arm-clear IK solutions covering
+  the arm's branches (QPSO with the paper's cost from several anchors, plus self-motion
+  sampling; :mod:`~swarmplan.planner.configuration_sets`).
+* **Edges and order.** An edge is a *line* edge when some pair of the two sets is joined by a
+  checked line motion (a ladder search along the segment, :mod:`~swarmplan.planner.ladder`),
+  else a *free* edge joined by an OMPL joint-space motion (or blocked, with
+  ``[plan] motions = "line"``, the paper's strict rule). The tour is ordered on the end
+  effector's path length — the segment's length for a line edge, the free motion's end-effector
+  path for a free one — judging lazily only the edges candidate tours use
+  (:func:`~swarmplan.planner.ordering.order_on_motions`): the scene's ``[order]`` solver (MACO)
+  orders, and the exact optimum of the final problem is reported when it can be computed.
+* **Where a closed tour starts and which way it runs.** It starts at ``tour.first``; both
+  directions have the same length, and the one whose chosen configurations move the joints less
+  is kept (``[plan] direction``).
+* **One configuration per target**: the shortest path over the sets in tour order, least total
+  joint movement over the feasible motions (:mod:`~swarmplan.planner.selection`), reported next
+  to the greedy choice.
+* **Motions.** A free motion from the start configuration to the first target (and back with
+  ``[plan] return_to_start``); line, free and reconfigure motions between targets; every motion
+  checked as executed by its kind (:func:`~swarmplan.planner.motions.checked_motion`).
+* A target with no clear configuration (or none at all) makes a complete plan impossible; the
+  plan is then made by the single-configuration method (:mod:`~swarmplan.planner.single`), whose
+  report names the target and how close it comes.
 
-Stages, each a plain function on typed values (the one frozen :class:`PlanContext` carries the
-scene, the checker and the settings)::
+Stages::
 
-    setup         scene → obstacles, arm checker, distance matrix         planner/setup.py
-    ordering      tour problem → tour (and the exact optimum)             planner/ordering.py
-    configurations  tour → one IK configuration per target                planner/configurations.py
-    motions       configurations → tracked, checked motions               planner/motions.py
-    report        problems, summary, plan.json, CSV, plots                planner/report.py
+    setup         scene → obstacles, arm checker, distance matrix   planner/setup.py
+    sets          each target → clear configurations                planner/configuration_sets.py
+    ordering      edges judged lazily → tour                        planner/ordering.py, edges.py
+    selection     tour → one configuration per target               planner/selection.py
+    motions       selection → checked motions                       planner/motions.py
+    report        problems, summary, plan.json, CSV, plots          planner/report.py
 """
 
 from __future__ import annotations
@@ -43,22 +48,31 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import InfeasibleError
-from swarmplan.planner.configurations import RescueCache, solve_targets
-from swarmplan.planner.motions import edge_motion_clear, plan_motions
-from swarmplan.planner.ordering import edge_key, screen_edges, solve_order
+from swarmplan.ik import IKProblem, IKResult, SequenceResult, SequenceStep
+from swarmplan.planner.configuration_sets import (
+    ConfigurationSet,
+    configuration_set,
+    least_movement_solutions,
+)
+from swarmplan.planner.configurations import rescue, solve_in_order
+from swarmplan.planner.edges import EdgeBook
+from swarmplan.planner.motions import assemble
+from swarmplan.planner.ordering import order_on_motions
 from swarmplan.planner.report import find_problems
 from swarmplan.planner.result import Plan, Progress
+from swarmplan.planner.selection import Selection, greedy, select
 from swarmplan.planner.setup import (
     PlanContext,
     arm_checker,
     clearance_function,
     scene_distance_matrix,
 )
+from swarmplan.planner.single import plan_single
 from swarmplan.scene import Scene
-from swarmplan.tour import solve_exact
+from swarmplan.tour import TourResult, solve_exact
 
-SCREEN_SPACING = 5e-3
-"""Smallest end-effector step when screening edges [m] (the check itself samples densely)."""
+IMPROVE_ROUNDS = 1
+"""Rounds of local improvement of the chosen configurations (see :func:`_improve`)."""
 
 
 def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
@@ -66,7 +80,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
 
     Args:
         scene: A loaded scene.
-        seed: Seed of the stochastic stages (tour solver, IK).
+        seed: Seed of the stochastic stages (tour solver, IK, free motions).
         progress: Optional callback ``progress(stage, info)``.
 
     Returns:
@@ -74,10 +88,10 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
 
     Raises:
         InputError: A target inside or too close to an obstacle (from the distance matrix).
-        InfeasibleError: No feasible tour exists (with the arm-blocked edges, if any).
+        InfeasibleError: No feasible tour exists (no motion of the arm joins some target to
+            enough others).
     """
     report = progress or (lambda stage, info: None)
-    settings = scene.plan
     timings: dict[str, float] = {}
 
     def timed(stage: str, fn: Callable[..., Any], *args: Any) -> Any:
@@ -91,69 +105,191 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
     matrix = timed("distance_matrix", scene_distance_matrix, scene)
     checker = timed("collision_model", arm_checker, scene)
     ctx = PlanContext(scene, checker, clearance_function(checker), matrix, seed, report)
+    method = plan_single if scene.plan.method == "single" else _plan_sets
+    result = method(ctx, timed)
+    object.__setattr__(result, "timings", timings)
+    return result
+
+
+def _plan_sets(ctx: PlanContext, timed: Callable[..., Any]) -> Plan:
+    scene = ctx.scene
+    n = len(scene.targets)
+    sets: dict[int, ConfigurationSet] = timed(
+        "configurations", lambda: {i: configuration_set(ctx, i) for i in range(n)}
+    )
+    hopeless = [i for i in range(n) if not (sets[i].reached and sets[i].clear)]
+    if hopeless:
+        return plan_single(ctx, timed)
+    book = EdgeBook(ctx, sets)
     segment_optimum = None
-    arm_blocked: set[tuple[int, int]] = set()
-    rescue_cache: RescueCache = {}
-    notes: list[str] = []
-    previous_blocked: set[tuple[int, int]] = set()
-    verified_edges: set[tuple[int, int]] = set()  # edges the arm followed clear in screening
-    for repair in range(settings.max_repairs + 1):
-        problem = ctx.tour_problem(arm_blocked)
-        try:
-            tour = timed("order", solve_order, ctx, problem)
-        except InfeasibleError as exc:
-            if repair == 0:
-                raise
-            # Blocking every edge the arm cannot follow leaves no tour: keep the last plan
-            # (its colliding motions are reported) and say why it was not repaired.
-            arm_blocked = previous_blocked
-            notes.append(f"no tour avoids every edge the arm cannot follow ({exc})")
-            break
-        report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
-        optimal = timed("exact_order", solve_exact, problem).length if ctx.exact_ok else None
-        if repair == 0:
-            segment_optimum = optimal
-        order, sequence = timed("ik", solve_targets, ctx, tour, rescue_cache)
-        target_check = checker.check_batch(np.array([s.result.q for s in sequence.steps]))
-        motions = timed("motions", plan_motions, ctx, sequence)
-        # An edge is arm-blocked when its motion collides although both end configurations are
-        # clear: the sweep between the targets is what collides, so another order may avoid it.
-        # (Next to a target that is itself not clear the plan cannot succeed: no repair.)
-        clear_at = dict(zip(order, target_check.clear, strict=True))
-        bad = {
-            edge_key(m.start, m.end)
-            for m in motions
-            if not m.clear and m.start is not None and clear_at[m.start] and clear_at[m.end]
-        }
-        if not bad or not settings.repair_tour:
-            break
-        judge = edge_motion_clear(ctx, sequence, max(settings.spacing, SCREEN_SPACING))
-        bad |= timed(
-            "screen_edges",
-            screen_edges,
-            ctx,
-            arm_blocked | bad,
-            sequence,
-            target_check.clear,
-            verified_edges,
-            judge,
+    if ctx.exact_ok:
+        segment_optimum = timed("exact_order", _segment_optimum, ctx)
+    tour = timed("order", order_on_motions, ctx, lambda i, j: book.judge(i, j).cost)
+    ctx.report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
+    optimal = None
+    if ctx.exact_ok:
+        optimal = timed("exact_order", _judged_optimum, ctx, book)
+    chosen, baseline, histories = timed("selection", _select, ctx, book, tour)
+    if chosen is None:
+        order = [int(i) for i in tour.order]
+        raise InfeasibleError(
+            f"no choice of configurations joins the tour {order}: some edge's motions do not "
+            "connect (raise [plan] set_size or free_iterations)"
         )
-        previous_blocked = set(arm_blocked)
-        arm_blocked |= bad
-        report("repair", {"event": "blocked", "edges": sorted(bad)})
-    problems = find_problems(scene, checker, sequence, target_check, motions)
+    motions = timed("motions", assemble, ctx, chosen)
+    arrive = [
+        book.sets[t].configurations[c] for t, c in zip(chosen.order, chosen.configs, strict=True)
+    ]
+    depart = [
+        book.sets[t].configurations[c] for t, c in zip(chosen.order, chosen.departures, strict=True)
+    ]
+    Q = np.array(depart)  # what each target is left in: the configuration written for it
+    target_check = ctx.checker.check_batch(Q)
+    sequence = _sequence(ctx, list(chosen.order), np.array(arrive), Q, histories)
+    edge_kinds = {key: edge.kind for key, edge in book.edges.items() if edge.kind is not None}
+    arm_blocked = tuple(
+        sorted(
+            k
+            for k, kind in edge_kinds.items()
+            if kind != "line" and np.isfinite(ctx.matrix.lengths[k])
+        )
+    )
     return Plan(
         scene=scene,
         tour=tour,
-        order=tuple(order),
+        order=chosen.order,
         optimal_length=optimal,
         segment_optimal_length=segment_optimum,
-        arm_blocked=tuple(sorted(arm_blocked)),
+        arm_blocked=arm_blocked,
         sequence=sequence,
         target_clearance=np.asarray(target_check.min_distance),
         target_clear=np.asarray(target_check.clear),
         motions=motions,
-        seed=seed,
-        timings=timings,
-        problems=problems + (tuple(notes) if problems else ()),
+        seed=ctx.seed,
+        problems=find_problems(ctx, sequence, target_check, motions),
+        method="sets",
+        edge_kinds=edge_kinds,
+        set_sizes={i: len(s) for i, s in book.sets.items()},
+        movement=chosen.movement,
+        greedy_movement=None if baseline is None else baseline.movement,
+        ordering_length=tour.length,
     )
+
+
+def _segment_optimum(ctx: PlanContext) -> float | None:
+    """The exact optimum under the paper's rule alone (segments only) [m], or ``None``."""
+    try:
+        return solve_exact(ctx.tour_problem()).length
+    except InfeasibleError:
+        return None
+
+
+def _judged_optimum(ctx: PlanContext, book: EdgeBook) -> float:
+    """The exact optimum on the edge costs as judged (unjudged edges at their lower bound)."""
+    from swarmplan.planner.ordering import tour_problem_from
+
+    targets = ctx.scene.targets
+    lengths = np.linalg.norm(targets[:, None, :] - targets[None, :, :], axis=2)
+    if ctx.settings.motions == "line":
+        lengths = np.where(np.isfinite(ctx.matrix.lengths), lengths, np.inf)
+    for (i, j), edge in book.edges.items():
+        if edge.kind is not None:
+            lengths[i, j] = lengths[j, i] = edge.cost
+    return solve_exact(tour_problem_from(ctx, lengths)).length
+
+
+def _select(
+    ctx: PlanContext, book: EdgeBook, tour: TourResult
+) -> tuple[Selection | None, Selection | None, dict[int, np.ndarray]]:
+    """The chosen configurations, the greedy ones, and each target's QPSO history.
+
+    Both directions of a closed tour are tried; the histories are those of the least-movement
+    chain's QPSO solves in the chosen direction.
+    """
+    forward = [int(i) for i in tour.order]
+    orders = {"forward": forward}
+    if ctx.scene.tour.closed and len(forward) > 2:
+        orders["reversed"] = [forward[0], *forward[:0:-1]]
+    direction = ctx.settings.direction
+    if direction in orders:
+        orders = {direction: orders[direction]}
+    closed, back = ctx.scene.tour.closed, ctx.settings.return_to_start
+    chains: dict[int, list[np.ndarray]] = {}
+    history: dict[tuple[int, ...], dict[int, np.ndarray]] = {}
+    for order in orders.values():  # the paper's least-movement chain joins the sets
+        chain = solve_in_order(ctx, order)
+        history[tuple(order)] = {step.index: step.result.history for step in chain.steps}
+        for step in rescue(ctx, chain, {}).steps:
+            if step.result.reached:
+                chains.setdefault(step.index, []).append(step.result.q)
+    book.add_configurations({t: np.array(Q) for t, Q in chains.items()})
+    count = ctx.settings.selection
+    found = [s for s in (select(book, o, closed, back, count) for o in orders.values()) if s]
+    if not found:
+        return None, None, {}
+    chosen = min(found, key=lambda s: s.movement)
+    for _ in range(IMPROVE_ROUNDS):
+        better = _improve(ctx, book, chosen)
+        if better is None or better.movement >= chosen.movement - 1e-9:
+            break
+        chosen = better
+    baseline = greedy(book, list(chosen.order), closed, back, count)
+    return chosen, baseline, history[chosen.order]
+
+
+def _improve(ctx: PlanContext, book: EdgeBook, chosen: Selection) -> Selection | None:
+    """Select again with every target's least-movement solutions from its neighbours added.
+
+    The neighbours are the targets (or the start) before and after it in the chosen plan, at
+    their chosen configurations: a local move the first search could not see.
+    """
+    order = list(chosen.order)
+    Q = [book.sets[t].configurations[c] for t, c in zip(order, chosen.configs, strict=True)]
+    before = [ctx.scene.start, *Q[:-1]]
+    after = [*Q[1:], Q[0] if ctx.scene.tour.closed else Q[-1]]
+    new = {
+        t: least_movement_solutions(ctx, t, np.array([a, b]))
+        for t, a, b in zip(order, before, after, strict=True)
+    }
+    book.add_configurations({t: np.array(v) for t, v in new.items() if v})
+    settings = ctx.settings
+    return select(book, order, ctx.scene.tour.closed, settings.return_to_start, settings.selection)
+
+
+def _sequence(
+    ctx: PlanContext,
+    order: list[int],
+    arrive: np.ndarray,
+    depart: np.ndarray,
+    histories: dict[int, np.ndarray],
+) -> SequenceResult:
+    """The chosen configurations as an IK sequence, one step per target.
+
+    A step's configuration is the one the arm leaves the target in; its movement is the joint
+    movement from the previous target's to the arrival here, plus a reconfiguration's here
+    (revolute joints, the paper's Σ|Δθ|) [deg]. Its history is the target's QPSO solve in the
+    least-movement chain (Figure 7's convergence), which the chosen configuration may differ
+    from.
+    """
+    scene = ctx.scene
+    revolute = np.array([k == "revolute" for k in scene.robot.joint_kinds])
+    steps, previous, total = [], scene.start, 0.0
+    for index, a, q in zip(order, arrive, depart, strict=True):
+        problem = IKProblem.build(
+            scene.robot,
+            scene.targets[index],
+            previous,
+            unit_scale=scene.scale,
+            tolerance=scene.ik.tolerance,
+        )
+        error = float(np.linalg.norm(scene.robot.fk(q) - scene.targets[index]))
+        started = time.perf_counter()
+        history = list(histories.get(index, []))
+        result = IKResult.from_configuration(
+            "qpso", problem, q, error, len(history), 0, history, 0, started
+        )
+        movement = float(np.rad2deg((np.abs(a - previous) + np.abs(q - a))[revolute].sum()))
+        steps.append(SequenceStep(index, previous.copy(), result, movement, not result.reached))
+        total += movement
+        previous = q
+    return SequenceResult("qpso", scene.start, tuple(steps), total, (), 0.0)

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from swarmplan.collision import ArmChecker, ConfigsCheck
+from swarmplan.collision import ConfigsCheck
 from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.planner.result import Motion, Plan
@@ -29,18 +29,40 @@ def _unit(scene: Scene, value_m: float) -> str:
     return f"{value_m / scene.scale:.4g} {scene.units}"
 
 
-def find_problems(
-    scene: Scene,
-    checker: ArmChecker,
-    sequence: SequenceResult,
-    target_check: ConfigsCheck,
-    motions: tuple[Motion, ...],
-) -> tuple[str, ...]:
+def _where(m: Motion) -> str:
+    start = "start" if m.start is None else f"target {m.start}"
+    end = "start" if m.end is None else f"target {m.end}"
+    return f"motion {start} → {end} ({m.kind})"
+
+
+def motion_problem(scene: Scene, m: Motion, link_margin: float, tolerance: float) -> str | None:
+    """What is wrong with one motion, in one line, or ``None`` when it passes its check."""
+    if m.clear:
+        return None
+    c = m.collision
+    if c is not None and c.self_collision:
+        return f"{_where(m)}: the arm collides with itself ({c.link} vs {c.obstacle})"
+    if c is not None and not c.proven:
+        return (
+            f"{_where(m)}: its clearance cannot be proven to keep link_margin "
+            f"{_unit(scene, link_margin)} between samples ({c.link} vs {c.obstacle})"
+        )
+    if c is not None:
+        return f"{_where(m)} collides: {c.link} vs {c.obstacle}"
+    what = "its segment" if m.kind == "line" else "its target"
+    return (
+        f"{_where(m)} leaves {what} by {_unit(scene, m.line_error)}, more than line_tolerance "
+        f"{_unit(scene, tolerance)}"
+    )
+
+
+def find_problems(ctx, sequence: SequenceResult, target_check: ConfigsCheck, motions) -> tuple:
     """Why a plan is not complete and clear, one line per problem.
 
     A line per unreachable target, per target that is not clear (naming the closest link and
-    obstacle, or the self-collision) and per colliding motion.
+    obstacle, or the self-collision) and per motion that fails its kind's check.
     """
+    scene, checker = ctx.scene, ctx.checker
     out = []
     for step in sequence.steps:
         if step.unreachable:
@@ -61,12 +83,22 @@ def find_problems(
                 "lower [collision] link_margin (or --link-margin) or move the target"
             )
     for m in motions:
-        if not m.clear:
-            where = "start" if m.start is None else f"target {m.start}"
-            c = m.collision
-            what = f": {c.link} vs {c.obstacle}" if c is not None else ""
-            out.append(f"motion {where} → target {m.end} collides{what}")
+        line = motion_problem(scene, m, checker.link_margin, ctx.settings.line_tolerance)
+        if line is not None:
+            out.append(line)
     return tuple(out)
+
+
+def _finite(value: Any) -> float | None:
+    """A float for JSON, ``None`` for nan or ±inf (JSON has no such numbers)."""
+    if value is None:
+        return None
+    value = float(value)
+    return value if np.isfinite(value) else None
+
+
+def _degrees(value_rad: float | None) -> float | None:
+    return None if value_rad is None else round(float(np.rad2deg(value_rad)), 6)
 
 
 def _r(values: Any, digits: int = 9) -> Any:
@@ -102,17 +134,25 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
                 "clear": bool(clear),
             }
         )
+    factors = robot.display_factors(scene.scale)
     motions = []
     for m in plan.motions:
         c = m.collision
         motions.append(
             {
                 "from": "start" if m.start is None else m.start,
-                "to": m.end,
+                "to": "start" if m.end is None else m.end,
+                "kind": m.kind,
                 "waypoints_deg": _r(deg(m.waypoints)),
                 "clear": m.clear,
-                "min_clearance": float(u(m.min_clearance)),
-                "line_error": float(u(m.line_error)),
+                "min_clearance": _finite(u(m.min_clearance)),
+                "clearance_bound": _finite(u(m.clearance_bound)),
+                "line_error": _finite(u(m.line_error)),
+                "within_tolerance": m.within_tolerance,
+                "ee_path_length": float(u(m.ee_path_length)),
+                "joint_path_length": round(
+                    float((np.abs(np.diff(m.waypoints, axis=0)) * factors).sum()), 9
+                ),
                 "first_collision": None
                 if c is None
                 else {
@@ -121,6 +161,7 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
                     "link": c.link,
                     "obstacle": c.obstacle,
                     "self_collision": c.self_collision,
+                    "proven": c.proven,
                 },
             }
         )
@@ -131,10 +172,13 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
         "unit": scene.units,
         "robot": {"source": robot.source, "joints": robot.joint_names, "ee_frame": robot.ee_frame},
         "link_margin": float(u(scene.collision.link_margin)),
+        "line_tolerance": float(u(scene.plan.line_tolerance)),
+        "method": plan.method,
         "start_deg": _r(deg(scene.start)),
         "tour": {
             "order": list(plan.order),
-            "length": float(u(plan.tour.length)),
+            "length": float(u(plan.tour_length)),
+            "ordering_length": _finite(u(plan.ordering_length)),
             "closed": scene.closed,
             "optimal_length": None
             if plan.optimal_length is None
@@ -143,6 +187,10 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
             if plan.segment_optimal_length is None
             else float(u(plan.segment_optimal_length)),
             "arm_blocked": [list(e) for e in plan.arm_blocked],
+            "edges": {
+                kind: sorted([i, j] for (i, j), k in plan.edge_kinds.items() if k == kind)
+                for kind in ("line", "free", "blocked")
+            },
             "solver": plan.tour.solver,
             "reversed": plan.reversed,
             "history": _r(u(plan.tour.history), 6),
@@ -150,6 +198,11 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
         "targets": targets,
         "motions": motions,
         "total_movement_deg": round(plan.sequence.total_movement_deg, 9),
+        "configurations": {
+            "set_sizes": {str(k): v for k, v in sorted(plan.set_sizes.items())},
+            "movement_deg": _degrees(plan.movement),
+            "greedy_movement_deg": _degrees(plan.greedy_movement),
+        },
         "ok": plan.ok,
         "problems": list(plan.problems),
         "seed": plan.seed,
@@ -235,25 +288,35 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
     """The terminal summary of a plan: tour, per-target table, per-motion table, timings."""
     scene = plan.scene
     u, unit = scene.to_unit, scene.units
-    lines = [f"scene {scene.name!r}: {len(plan.order)} targets, robot {scene.robot.source}"]
-    tour = f"tour ({plan.tour.solver}): {u(plan.tour.length):.4f} {unit}"
+    lines = [
+        f"scene {scene.name!r}: {len(plan.order)} targets, robot {scene.robot.source}, "
+        f"method {plan.method}"
+    ]
+    length = plan.tour_length
+    tour = f"tour ({plan.tour.solver}): {u(length):.4f} {unit} of end-effector path"
     if plan.optimal_length is not None:
         gap = (plan.tour.length / plan.optimal_length - 1) * 100
         tour += f", exact optimum {u(plan.optimal_length):.4f} {unit} (gap {gap:.3f} %)"
     lines.append(
         tour + f"; order {' '.join(map(str, plan.order))}" + (" (closed)" if scene.closed else "")
     )
-    if plan.arm_blocked:
+    if plan.edge_kinds:
+        count = {k: sum(v == k for v in plan.edge_kinds.values()) for k in ("line", "free")}
+        lines.append(
+            f"edges judged: {count['line']} line, {count['free']} free (no line motion of the "
+            f"whole arm); blocked {len(plan.edge_kinds) - count['line'] - count['free']}"
+        )
+    if plan.arm_blocked and plan.method == "single":
         edges = " ".join(f"{i}-{j}" for i, j in plan.arm_blocked)
         lines.append(
             f"{len(plan.arm_blocked)} edges blocked for the whole arm (its links cannot follow "
             f"their straight segment clear of the obstacles): {edges}"
         )
-        if plan.segment_optimal_length is not None:
-            lines.append(
-                f"  (optimum with end-effector segments only, the paper's rule: "
-                f"{u(plan.segment_optimal_length):.4f} {unit})"
-            )
+    if plan.segment_optimal_length is not None:
+        lines.append(
+            f"  (optimum with end-effector segments only, the paper's rule: "
+            f"{u(plan.segment_optimal_length):.4f} {unit})"
+        )
     rows = []
     for k, (step, d, clear) in enumerate(
         zip(plan.sequence.steps, plan.target_clearance, plan.target_clear, strict=True)
@@ -270,38 +333,29 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
                 "UNREACHABLE" if step.unreachable else "",
             ]
         )
-    lines.append(
-        format_table(
-            [
-                "#",
-                "target",
-                f"error [{unit}]",
-                "movement [deg]",
-                f"clearance [{unit}]",
-                "clear",
-                "",
-            ],
-            rows,
-        )
-    )
-    lines.append(f"total movement {plan.sequence.total_movement_deg:.3f} deg")
+    headers = ["#", "target", f"error [{unit}]", "movement [deg]", f"clearance [{unit}]"]
+    lines.append(format_table([*headers, "clear", ""], rows))
+    movement = f"total movement {plan.sequence.total_movement_deg:.3f} deg between targets"
+    if plan.movement is not None:
+        movement += f"; joint path of the motions {np.rad2deg(plan.movement):.1f} deg"
+        if plan.greedy_movement is not None:
+            movement += f" (greedy choice {np.rad2deg(plan.greedy_movement):.1f} deg)"
+    lines.append(movement)
     mrows = [
         [
             "start" if m.start is None else m.start,
-            m.end,
+            "start" if m.end is None else m.end,
+            m.kind,
             len(m.waypoints),
-            f"{u(m.min_clearance):.2f}",
-            f"{u(m.line_error):.1e}",
+            f"{u(m.ee_path_length):.1f}",
+            f"{u(m.clearance_bound):.2f}" if np.isfinite(m.clearance_bound) else "-",
+            "-" if m.kind == "free" else f"{u(m.line_error):.1e}",
             "yes" if m.clear else "NO",
         ]
         for m in plan.motions
     ]
-    lines.append(
-        format_table(
-            ["from", "to", "waypoints", f"min clearance [{unit}]", f"line error [{unit}]", "clear"],
-            mrows,
-        )
-    )
+    headers = ["from", "to", "kind", "waypoints", f"EE path [{unit}]", f"clearance [{unit}]"]
+    lines.append(format_table([*headers, f"line error [{unit}]", "clear"], mrows))
     lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
     lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
     return "\n".join(lines)

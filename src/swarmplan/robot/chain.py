@@ -113,6 +113,15 @@ class SerialChain:
             affine[3, 3] = 1.0
             steps.append(_Step(kinds[k - 1], model.joints[k].idx_q, affine))
         self._steps = steps
+        # joint_frames: placement_k · J_k(q) = A + sin q · B + (1 − cos q) · C for a revolute
+        # joint (Rodrigues' formula with K the axis' cross-product matrix), precomputed.
+        self._frame_terms = []
+        for k in range(1, model.njoints):
+            placement = model.jointPlacements[k]
+            Rp, tp = np.array(placement.rotation), np.array(placement.translation)
+            w = axes[k - 1]
+            K = np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+            self._frame_terms.append((Rp, Rp @ K, Rp @ K @ K, tp, Rp @ w))
         tip = model.frames[tip_frame].placement.translation
         self._tip = bases[-1].T @ tip if bases else tip.copy()
 
@@ -172,17 +181,42 @@ class SerialChain:
         t = np.empty((model.njoints, n, 3))
         R[0], t[0] = np.eye(3), 0.0
         for k in range(1, model.njoints):
-            placement = model.jointPlacements[k]
-            Rk = R[k - 1] @ placement.rotation  # (N, 3, 3)
-            tk = t[k - 1] + R[k - 1] @ placement.translation
-            axis, idx = self.axes[k - 1], model.joints[k].idx_q
+            Rp, RK, RKK, tp, axis = self._frame_terms[k - 1]
+            q = Q[:, model.joints[k].idx_q]
+            tk = t[k - 1] + R[k - 1] @ tp
             if self.kinds[k - 1] == REVOLUTE:
-                K = np.array(
-                    [[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]
-                )
-                s, c = np.sin(Q[:, idx])[:, None, None], np.cos(Q[:, idx])[:, None, None]
-                Rk = Rk @ (np.eye(3) + s * K + (1 - c) * (K @ K))
+                local = Rp + np.sin(q)[:, None, None] * RK + (1 - np.cos(q))[:, None, None] * RKK
+                R[k] = R[k - 1] @ local
             else:
-                tk = tk + (Rk @ axis) * Q[:, idx, None]
-            R[k], t[k] = Rk, tk
+                R[k] = R[k - 1] @ Rp
+                tk = tk + (R[k - 1] @ axis) * q[:, None]
+            t[k] = tk
         return R, t
+
+    def jacobian_batch(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Tip positions and position Jacobians of many configurations at once.
+
+        Column ``j`` is ``ω_j × (p − o_j)`` for a revolute joint (axis ``ω_j`` and origin ``o_j``
+        in the world, from :meth:`joint_frames`) and ``u_j`` for a prismatic one.
+
+        Args:
+            Q: Configurations, shape (N, nq) [rad or m].
+
+        Returns:
+            ``(P, J)``: positions (N, 3) [m] and Jacobians (N, 3, nq) [m/rad] in world axes.
+        """
+        Q = self._check(Q)
+        R, t = self.joint_frames(Q)
+        P = self.fk_batch(Q).copy()
+        J = np.empty((len(Q), 3, self.model.nq))
+        for k in range(1, self.model.njoints):
+            w = R[k] @ self.axes[k - 1]  # (N, 3) the joint's axis in the world
+            idx = self.model.joints[k].idx_q
+            if self.kinds[k - 1] == REVOLUTE:
+                r = P - t[k]
+                J[:, 0, idx] = w[:, 1] * r[:, 2] - w[:, 2] * r[:, 1]
+                J[:, 1, idx] = w[:, 2] * r[:, 0] - w[:, 0] * r[:, 2]
+                J[:, 2, idx] = w[:, 0] * r[:, 1] - w[:, 1] * r[:, 0]
+            else:
+                J[:, :, idx] = w
+        return P, J

@@ -350,6 +350,14 @@ class Robot:
         """
         return self._chain.joint_frames(Q)
 
+    def jacobian_batch(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """End-effector positions (N, 3) [m] and position Jacobians (N, 3, nq) [m/rad], batched.
+
+        Args:
+            Q: Configurations, shape (N, nq) [rad or m].
+        """
+        return self._chain.jacobian_batch(Q)
+
     def fk_batch(self, Q: np.ndarray) -> np.ndarray:
         """End-effector positions of many configurations at once, shape (N, 3) [m].
 

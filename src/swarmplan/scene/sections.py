@@ -294,6 +294,12 @@ def parse_ik(fields: Fields, scale: float) -> IKSettings:
 
 Direction = Literal["least_movement", "forward", "reversed"]
 DIRECTIONS = ("least_movement", "forward", "reversed")
+Method = Literal["sets", "single"]
+METHODS = ("sets", "single")
+MotionRule = Literal["any", "line"]
+MOTION_RULES = ("any", "line")
+SelectionCount = Literal["visits", "all"]
+SELECTION_COUNTS = ("visits", "all")
 
 
 @dataclass(frozen=True)
@@ -301,6 +307,27 @@ class PlanSettings:
     """Planner settings (SI units).
 
     Attributes:
+        method: ``sets`` (default): every target gets a set of clear configurations, edges are
+            joined by line motions between any of them (a ladder search) or else by free
+            joint-space motions, and one configuration per target is chosen afterwards.
+            ``single``: one least-movement configuration per target, solved in tour order, and
+            straight end-effector lines tracked between them (the planner before sets; kept as
+            the baseline ``scripts/bench_plan.py`` compares with).
+        motions: ``any``: an edge without a line motion is joined by a free motion (its cost
+            is the free motion's end-effector path length); ``line``: the paper's strict rule,
+            an edge without a line motion is blocked.
+        line_tolerance: Largest distance of the end effector from the segment along a line
+            motion, at every point of the executed joint-space lines [m] (and from the target
+            during a reconfiguration).
+        selection: Which motions' joint movement the choice of configurations minimises:
+            ``visits`` (the paper's Table 2: from the start through every target once) or
+            ``all`` (every motion, with the return to the first target and to the start).
+        set_size: Most configurations kept per target.
+        set_anchors: Random anchors of the per-target QPSO solves (besides the start).
+        set_samples: Random configurations projected onto each target (self-motion sampling).
+        return_to_start: Add a free motion from the last target back to the start
+            configuration.
+        free_iterations: RRT-Connect iteration budget of one free-motion query.
         spacing: Largest end-effector step between motion waypoints along a line [m].
         direction: Which way a closed tour runs from its first target: ``least_movement``
             solves IK both ways and keeps the one with less total joint movement;
@@ -314,6 +341,15 @@ class PlanSettings:
         max_repairs: Largest number of such re-orderings.
     """
 
+    method: Method = "sets"
+    motions: MotionRule = "any"
+    line_tolerance: float = 1e-3
+    selection: SelectionCount = "visits"
+    set_size: int = 8
+    set_anchors: int = 8
+    set_samples: int = 128
+    return_to_start: bool = False
+    free_iterations: int = 10_000
     spacing: float = 1e-3
     direction: Direction = "least_movement"
     rescue_seeds: int = 2
@@ -324,6 +360,15 @@ class PlanSettings:
 def parse_plan(fields: Fields, scale: float) -> PlanSettings:
     """Parse ``[plan]`` (lengths in the scene's unit) into SI."""
     settings = PlanSettings(
+        method=fields.string("method", "sets", choices=METHODS),  # type: ignore[arg-type]
+        motions=fields.string("motions", "any", choices=MOTION_RULES),  # type: ignore[arg-type]
+        line_tolerance=fields.number("line_tolerance", 1e-3 / scale, positive=True) * scale,
+        selection=fields.string("selection", "visits", choices=SELECTION_COUNTS),  # type: ignore[arg-type]
+        set_size=fields.integer("set_size", 8, minimum=1),
+        set_anchors=fields.integer("set_anchors", 8, minimum=0),
+        set_samples=fields.integer("set_samples", 128, minimum=0),
+        return_to_start=fields.boolean("return_to_start", False),
+        free_iterations=fields.integer("free_iterations", 10_000, minimum=1),
         spacing=fields.number("spacing", 1e-3 / scale, positive=True) * scale,
         direction=fields.string("direction", "least_movement", choices=DIRECTIONS),  # type: ignore[arg-type]
         rescue_seeds=fields.integer("rescue_seeds", 2, minimum=0),

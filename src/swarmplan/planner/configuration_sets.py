@@ -1,0 +1,212 @@
+"""Configuration sets: per target, distinct whole-arm-clear IK solutions covering the branches.
+
+One configuration per target hides feasible edges: an edge is blocked only when no pair of the
+targets' configurations can be joined. So each target gets a set of configurations, found as
+follows (decisions; the sizes are ``[plan]`` settings):
+
+1. **QPSO with the paper's cost** (Eq. 5, the scene's ``[ik]`` cost, the ``fast`` swarm) from
+   several anchors: the scene's start configuration and ``set_anchors`` configurations drawn
+   uniformly inside the limits. Each anchor's least-movement solution lies in the branch nearest
+   the anchor, so random anchors reach the arm's other branches (base turned to the target's
+   azimuth or its opposite, elbow up or down, the wrist's two solutions).
+2. **Self-motion sampling**: each QPSO solution perturbed at random (σ = 0.4 rad per joint) and
+   projected back onto the target (batched Levenberg–Marquardt, :func:`~swarmplan.ik.refine.
+   project_batch`), plus ``set_samples`` uniform random configurations projected the same way:
+   points spread over the whole solution manifold.
+3. Every candidate that reaches the target within the ``[ik]`` tolerance is checked with the
+   whole arm (``link_margin``; self-collision); the clear ones are **de-duplicated and spread**
+   by farthest-point sampling in joint space (largest joint difference, at least
+   :data:`DISTINCT_RAD` apart), starting from the one that moves least from the start
+   configuration, up to ``set_size`` configurations.
+4. A target with no clear candidate gets the clearance rescue of the single-configuration
+   planner (self-motion ascent of the clearance, then paper-preset QPSO with the clearance
+   penalty); if that fails too, its set holds the clearest configuration found and is marked not
+   clear (the plan then names the target and the closest link and obstacle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarmplan.ik import IKProblem, QPSOSettings, solve_qpso
+from swarmplan.ik.refine import project_batch
+from swarmplan.planner.line_tracking import improve_clearance
+from swarmplan.planner.setup import PlanContext
+
+DISTINCT_RAD = 0.05
+"""Two configurations of a set differ by at least this in some joint [rad] (≈ 2.9°)."""
+
+PERTURBATION_RAD = 0.4
+"""Standard deviation of the self-motion perturbations of a QPSO solution [rad]."""
+
+PERTURBATIONS = 16
+"""Perturbations projected per QPSO solution."""
+
+
+@dataclass(frozen=True)
+class ConfigurationSet:
+    """The configurations of one target.
+
+    Attributes:
+        target: The target's index.
+        configurations: Distinct configurations reaching the target, shape (K, nq) [rad or m];
+            whole-arm clear when :attr:`clear`, else the single clearest one found.
+        clearances: Their link–obstacle clearances, shape (K,) [m].
+        clear: Whether the configurations keep ``link_margin`` (and the arm is free of itself).
+        reached: Whether any configuration reaches the target within the IK tolerance.
+        error: Position error of the best configuration [m] (the residual when unreachable).
+        candidates: Configurations examined (that reached the target).
+    """
+
+    target: int
+    configurations: np.ndarray
+    clearances: np.ndarray
+    clear: bool
+    reached: bool
+    error: float
+    candidates: int
+
+    def __len__(self) -> int:
+        return len(self.configurations)
+
+
+def spread(Q: np.ndarray, first: int, size: int, distinct: float = DISTINCT_RAD) -> np.ndarray:
+    """Indices of up to ``size`` rows of ``Q`` spread by farthest-point sampling.
+
+    Starts at row ``first`` and keeps adding the row farthest (largest joint difference) from
+    those chosen, while it is at least ``distinct`` away.
+    """
+    chosen = [int(first)]
+    gap = np.max(np.abs(Q - Q[first]), axis=1)
+    while len(chosen) < size:
+        k = int(np.argmax(gap))
+        if gap[k] < distinct:
+            break
+        chosen.append(k)
+        gap = np.minimum(gap, np.max(np.abs(Q - Q[k]), axis=1))
+    return np.asarray(chosen, dtype=int)
+
+
+def least_movement_solutions(ctx: PlanContext, index: int, anchors: np.ndarray) -> list[np.ndarray]:
+    """Least-movement QPSO solutions of target ``index`` from each anchor (reached ones).
+
+    QPSO with the paper's cost (the scene's ``[ik]`` cost, the ``fast`` swarm), one solve per
+    anchor, each seeded from the plan's seed, the target and the anchor's position.
+    """
+    scene, cost = ctx.scene, ctx.scene.ik.cost()
+    weights = None if cost.joint_weights is None else np.asarray(cost.joint_weights)
+    solver = QPSOSettings.fast()
+    found = []
+    for k, anchor in enumerate(anchors):
+        problem = IKProblem.build(
+            scene.robot,
+            scene.targets[index],
+            anchor,
+            unit_scale=scene.scale,
+            movement_weight=cost.movement_weight,
+            movement_norm=cost.movement_norm,
+            joint_weights=weights,
+            tolerance=cost.tolerance,
+        )
+        result = solve_qpso(problem, solver, _seed(ctx, index, k))
+        if result.reached:
+            found.append(result.q)
+    return found
+
+
+def _seed(ctx: PlanContext, index: int, k: int) -> int:
+    return int(np.random.SeedSequence([ctx.scene.ik.seed, ctx.seed, index, k]).generate_state(1)[0])
+
+
+def configuration_set(ctx: PlanContext, index: int) -> ConfigurationSet:
+    """The configuration set of target ``index`` (see the module docstring).
+
+    Args:
+        ctx: The plan's context.
+        index: The target's index in the scene.
+    """
+    scene, robot, checker = ctx.scene, ctx.robot, ctx.checker
+    settings = ctx.settings
+    target = scene.targets[index]
+    lower, upper = robot.lower, robot.upper
+    tolerance = scene.ik.tolerance
+    rng = np.random.default_rng(_seed(ctx, index, 999_999))
+    anchors = np.vstack([scene.start, rng.uniform(lower, upper, (settings.set_anchors, robot.nq))])
+    solutions = least_movement_solutions(ctx, index, anchors)
+    seeds = [rng.uniform(lower, upper, (settings.set_samples, robot.nq))]
+    for q in solutions:
+        seeds.append(q + rng.normal(0.0, PERTURBATION_RAD, (PERTURBATIONS, robot.nq)))
+    projected, error = project_batch(robot, target, np.vstack(seeds), lower, upper)
+    candidates = (
+        np.vstack([*solutions, projected[error <= tolerance]])
+        if solutions
+        else (projected[error <= tolerance])
+    )
+    if not len(candidates):  # unreachable: keep the closest configuration found
+        best = int(np.argmin(error))
+        q = projected[best][None]
+        d = checker.check_batch(q).min_distance
+        return ConfigurationSet(index, q, d, False, False, float(error[best]), 0)
+    check = checker.check_batch(candidates)
+    clear = np.flatnonzero(check.clear)
+    if not clear.size:
+        rescued = _rescue(ctx, index, candidates, check.min_distance)
+        if rescued is not None:
+            candidates, check = rescued, checker.check_batch(rescued)
+            clear = np.flatnonzero(check.clear)
+    if not clear.size:
+        best = int(np.argmax(check.min_distance))
+        return ConfigurationSet(
+            index,
+            candidates[best][None],
+            check.min_distance[best][None],
+            False,
+            True,
+            float(np.linalg.norm(robot.fk(candidates[best]) - target)),
+            len(candidates),
+        )
+    Q = candidates[clear]
+    first = int(np.argmin(np.abs(Q - scene.start).sum(axis=1)))
+    keep = spread(Q, first, settings.set_size)
+    errors = np.linalg.norm(robot.fk_batch(Q[keep]) - target, axis=1)
+    return ConfigurationSet(
+        index,
+        Q[keep],
+        check.min_distance[clear][keep],
+        True,
+        True,
+        float(errors.max()),
+        len(candidates),
+    )
+
+
+def _rescue(
+    ctx: PlanContext, index: int, candidates: np.ndarray, clearances: np.ndarray
+) -> np.ndarray | None:
+    """Clear configurations for a target whose candidates all collide, or ``None``.
+
+    The self-motion ascent of the clearance from the five clearest candidates, then
+    ``[plan] rescue_seeds`` paper-preset QPSO solves with the whole-arm clearance penalty.
+    """
+    scene, robot, margin = ctx.scene, ctx.robot, ctx.link_margin
+    found = [
+        improve_clearance(robot, candidates[k], ctx.clearance, margin)
+        for k in np.argsort(-clearances)[:5]
+    ]
+    if ctx.checker.check_batch(np.array(found), False).clear.any():
+        return np.array(found)
+    problem = IKProblem.build(
+        robot,
+        scene.targets[index],
+        scene.start,
+        unit_scale=scene.scale,
+        clearance=ctx.clearance,
+        clearance_margin=margin,
+    )
+    for s in range(ctx.settings.rescue_seeds):
+        result = solve_qpso(problem, QPSOSettings.paper(), _seed(ctx, index, 1000 + s))
+        if result.reached:
+            found.append(improve_clearance(robot, result.q, ctx.clearance, margin))
+    return np.array(found)

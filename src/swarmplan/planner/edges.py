@@ -1,0 +1,301 @@
+"""Edges between targets: the motions that can join them and what an edge costs the tour.
+
+An edge ``{i, j}`` is judged between the two targets' configuration sets:
+
+* **Line edge.** When some pair of configurations is joined by a checked line motion
+  (:class:`~swarmplan.planner.ladder.Ladder`), the edge is a line edge: its motions are line
+  motions only, and it costs the tour the segment's length (the end effector moves along it).
+* **Free edge.** Otherwise (and with ``[plan] motions = "any"``), a free joint-space motion
+  (:func:`~swarmplan.planner.free_motion.plan_free_motion`, RRT-Connect, checked with the whole
+  arm) joins the closest pair of clear configurations that OMPL can join; the edge costs the
+  tour that motion's end-effector path length. With ``motions = "line"`` (the paper's strict
+  rule) such an edge is blocked.
+* A pair whose segment meets an obstacle (the paper's rule, ``[collision] margin``) can never be
+  a line edge: with ``motions = "any"`` it is a free edge, with ``"line"`` it is blocked.
+
+Motions are reversible: a motion from ``i`` to ``j`` run backwards is a motion from ``j`` to
+``i`` along the same joint-space lines, so one ladder and one set of free motions serve both
+directions. Everything is computed lazily and cached (:class:`EdgeBook`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from swarmplan.collision.bounds import ee_lever_arms
+from swarmplan.collision.ee_path import ee_path_length
+from swarmplan.planner.configuration_sets import ConfigurationSet
+from swarmplan.planner.free_motion import FreeMotionSettings, plan_free_motion
+from swarmplan.planner.ladder import Ladder, LadderSettings, LineMotion
+from swarmplan.planner.setup import PlanContext
+
+FREE_PAIRS_TRIED = 3
+"""Closest configuration pairs tried by OMPL before a free edge counts as impossible."""
+
+SHORTCUT_ATTEMPTS = 30
+"""Random shortcuts tried when simplifying a free motion (each checked with the whole arm)."""
+
+
+@dataclass(frozen=True)
+class FreeMotion:
+    """A checked free joint-space motion between two configurations.
+
+    Attributes:
+        start: Index of the start configuration in its set (``-1``: the start configuration).
+        end: Index of the end configuration in its set.
+        waypoints: Configurations, shape (M, nq) [rad or m], straight joint-space lines.
+        ee_path_length: The end effector's path length [m].
+        joint_path_length: Σ over the lines of Σ_j |Δq_j| [rad or m].
+        min_clearance: Proven lower bound of the whole-arm clearance [m].
+    """
+
+    start: int
+    end: int
+    waypoints: np.ndarray
+    ee_path_length: float
+    joint_path_length: float
+    min_clearance: float
+
+    def reversed(self) -> FreeMotion:
+        """The same motion run backwards."""
+        return FreeMotion(
+            self.end,
+            self.start,
+            self.waypoints[::-1].copy(),
+            self.ee_path_length,
+            self.joint_path_length,
+            self.min_clearance,
+        )
+
+
+@dataclass
+class Edge:
+    """What is known about the edge between targets ``i < j``.
+
+    Attributes:
+        i: The smaller target index.
+        j: The larger one.
+        kind: ``"line"``, ``"free"`` or ``"blocked"`` once judged, else ``None``.
+        cost: What the edge costs the tour [m] once judged (inf when blocked).
+        ladder: The ladder between the sets (line edges; ``None`` when not built).
+        free: Checked free motions by (start, end) indices, ``None`` where OMPL failed.
+    """
+
+    i: int
+    j: int
+    kind: str | None = None
+    cost: float = np.inf
+    ladder: Ladder | None = None
+    free: dict[tuple[int, int], FreeMotion | None] = field(default_factory=dict)
+
+
+class EdgeBook:
+    """Lazily judged edges of a plan and the motions that realise them.
+
+    Args:
+        ctx: The plan's context.
+        sets: The configuration set of every target.
+    """
+
+    def __init__(self, ctx: PlanContext, sets: dict[int, ConfigurationSet]) -> None:
+        self.ctx = ctx
+        self.sets = sets
+        self.edges: dict[tuple[int, int], Edge] = {}
+        self.reconfigurations: dict[tuple[int, int, int], LineMotion | None] = {}
+        self.ee_levers = ee_lever_arms(ctx.robot)
+        settings = ctx.settings
+        self.ladder_settings = LadderSettings(
+            spacing=max(settings.spacing, 1e-3), tolerance=settings.line_tolerance
+        )
+        self.free_settings = FreeMotionSettings(
+            max_iterations=settings.free_iterations, shortcut_attempts=SHORTCUT_ATTEMPTS
+        )
+        self.free_queries = 0
+
+    def add_configurations(self, new: dict[int, np.ndarray]) -> None:
+        """Add configurations to the targets' sets (the clear ones not already there).
+
+        They are appended, so earlier indices and checked motions stay valid; each ladder gains
+        the new configurations' lanes in one extension (an edge keeps its kind).
+
+        Args:
+            new: Target index → configurations, shape (M, nq) [rad or m].
+        """
+        added: dict[int, np.ndarray] = {}
+        for target, Q in new.items():
+            current = self.sets[target]
+            configs, clearances = list(current.configurations), list(current.clearances)
+            check = self.ctx.checker.check_batch(np.atleast_2d(Q))
+            for q, clear, d in zip(np.atleast_2d(Q), check.clear, check.min_distance, strict=True):
+                if clear and np.min(np.max(np.abs(np.array(configs) - q), axis=1)) >= 1e-9:
+                    configs.append(q)
+                    clearances.append(d)
+            if len(configs) > len(current):
+                added[target] = np.array(configs[len(current) :])
+                self.sets[target] = replace(
+                    current, configurations=np.array(configs), clearances=np.array(clearances)
+                )
+        for (i, j), edge in self.edges.items():
+            if edge.ladder is not None and (i in added or j in added):
+                edge.ladder.extend(starts=added.get(i), ends=added.get(j))
+
+    # -- checks shared by ladders and free motions ------------------------------------------
+    def nodes_clear(self, Q: np.ndarray) -> np.ndarray:
+        """Whole-arm booleans of many configurations."""
+        return self.ctx.checker.check_batch(Q, False).clear
+
+    def path_clear(self, W: np.ndarray) -> tuple[bool, int, float]:
+        """Proven whole-arm check of a polyline: clear, first failing segment, clearance bound."""
+        m = self.ctx.checker.motion_clear(W)
+        return m.clear, (m.first_collision.segment if m.first_collision else -1), m.clearance_bound
+
+    # -- judging ------------------------------------------------------------------------------
+    def judge(self, i: int, j: int) -> Edge:
+        """Judge the edge ``{i, j}``: line, free or blocked, and its cost [m] (cached)."""
+        key = (min(i, j), max(i, j))
+        if key in self.edges and self.edges[key].kind is not None:
+            return self.edges[key]
+        edge = self.edges.setdefault(key, Edge(*key))
+        a, b = key
+        sa, sb = self.sets[a], self.sets[b]
+        if not (sa.clear and sb.clear):
+            edge.kind, edge.cost = "blocked", np.inf
+            return edge
+        ctx = self.ctx
+        segment_blocked = not np.isfinite(ctx.matrix.lengths[a, b])
+        if not segment_blocked and self._ladder(edge).best() is not None:
+            edge.kind = "line"
+            edge.cost = float(np.linalg.norm(ctx.scene.targets[b] - ctx.scene.targets[a]))
+            return edge
+        if ctx.settings.motions == "line":
+            edge.kind, edge.cost = "blocked", np.inf
+            return edge
+        best = self._first_free(edge)
+        edge.kind = "free" if best is not None else "blocked"
+        edge.cost = best.ee_path_length if best is not None else np.inf
+        return edge
+
+    def _ladder(self, edge: Edge) -> Ladder:
+        """The edge's ladder on the current sets (built when missing)."""
+        if edge.ladder is None:
+            ctx, a, b = self.ctx, edge.i, edge.j
+            edge.ladder = Ladder(
+                ctx.robot,
+                self.sets[a].configurations,
+                self.sets[b].configurations,
+                ctx.scene.targets[a],
+                ctx.scene.targets[b],
+                self.nodes_clear,
+                self.path_clear,
+                self.ee_levers,
+                self.ladder_settings,
+            )
+        return edge.ladder
+
+    def _first_free(self, edge: Edge) -> FreeMotion | None:
+        """The free motion of the closest pairs (in joint space) that OMPL can join."""
+        A, B = self.sets[edge.i].configurations, self.sets[edge.j].configurations
+        gap = np.abs(A[:, None, :] - B[None, :, :]).sum(axis=2)
+        for flat in np.argsort(gap, axis=None)[:FREE_PAIRS_TRIED]:
+            a, b = (int(v) for v in np.unravel_index(flat, gap.shape))
+            motion = self.free_motion(edge.i, edge.j, a, b)
+            if motion is not None:
+                return motion
+        return None
+
+    # -- motions ------------------------------------------------------------------------------
+    def free_motion(self, i: int, j: int, a: int, b: int) -> FreeMotion | None:
+        """The checked free motion from config ``a`` of target ``i`` to ``b`` of ``j`` (cached).
+
+        ``i = -1`` is the start configuration (``a`` is then ignored).
+        """
+        if i < 0:
+            return self._free(self.ctx.scene.start, self.sets[j].configurations[b], -1, b, None)
+        key = (min(i, j), max(i, j))
+        edge = self.edges.setdefault(key, Edge(*key))
+        pair = (a, b) if i < j else (b, a)
+        if pair not in edge.free:
+            qa = self.sets[key[0]].configurations[pair[0]]
+            qb = self.sets[key[1]].configurations[pair[1]]
+            edge.free[pair] = self._free(qa, qb, pair[0], pair[1], key)
+        motion = edge.free[pair]
+        return motion if motion is None or i < j else motion.reversed()
+
+    def _free(self, qa, qb, a: int, b: int, key) -> FreeMotion | None:
+        ctx = self.ctx
+        checker, robot = ctx.checker, ctx.robot
+        if not (checker.is_clear(qa) and checker.is_clear(qb)):
+            return None
+        self.free_queries += 1
+        n = len(ctx.scene.targets)
+        words = [ctx.seed, *(key if key is not None else (n, n)), a + 1, b + 1]
+        seed = int(np.random.SeedSequence(words).generate_state(1)[0])
+        path = plan_free_motion(
+            qa,
+            qb,
+            robot.lower,
+            robot.upper,
+            checker.is_clear,
+            motion_valid=lambda W: checker.motion_clear(W).clear,
+            seed=seed,
+            settings=self.free_settings,
+        )
+        if path is None:
+            return None
+        W = np.array(path.waypoints)
+        check = checker.motion_clear(W)
+        if not check.clear:  # plan_free_motion already required it; never trust silently
+            return None
+        return FreeMotion(
+            a,
+            b,
+            W,
+            ee_path_length(robot, self.ee_levers, W),
+            float(np.abs(np.diff(W, axis=0)).sum()),
+            check.clearance_bound,
+        )
+
+    def line_motion(self, i: int, j: int, a: int, b: int) -> LineMotion | None:
+        """The checked line motion from config ``a`` of target ``i`` to ``b`` of ``j``."""
+        edge = self.judge(i, j)
+        if edge.kind != "line":
+            return None
+        ladder = self._ladder(edge)
+        motion = ladder.motion(a, b) if i < j else ladder.motion(b, a)
+        return motion if motion is None or i < j else motion.reversed()
+
+    def reconfigure_motion(self, t: int, a: int, b: int) -> LineMotion | None:
+        """The checked self-motion at target ``t`` from configuration ``a`` to ``b`` (cached).
+
+        A ladder of zero length with one lane: the arm drifts from ``a`` to ``b`` with the end
+        effector held at the target.
+        """
+        key = (t, a, b)
+        if key not in self.reconfigurations:
+            Q, p = self.sets[t].configurations, self.ctx.scene.targets[t]
+            ladder = Ladder(
+                self.ctx.robot,
+                Q[a][None],
+                Q[b][None],
+                p,
+                p,
+                self.nodes_clear,
+                self.path_clear,
+                self.ee_levers,
+                self.ladder_settings,
+            )
+            motion = ladder.motion(0, 0)
+            if motion is not None:
+                motion = replace(motion, start=a, end=b)
+            self.reconfigurations[key] = motion
+        return self.reconfigurations[key]
+
+    def line_bounds(self, i: int, j: int) -> np.ndarray:
+        """Lower bounds of the line motions' joint movement, shape (|S_i|, |S_j|) (inf: none)."""
+        edge = self.judge(i, j)
+        if edge.kind != "line":
+            return np.full((len(self.sets[i]), len(self.sets[j])), np.inf)
+        bounds = self._ladder(edge).cost_bounds()
+        return bounds if i < j else bounds.T

@@ -1,0 +1,476 @@
+"""Deterministic, quiet joint-space free-motion planning with OMPL's RRT-Connect.
+
+The one entry point is :func:`plan_free_motion`: plan a collision-free joint-space polyline from
+``start`` to ``goal`` inside the joint limits, given the caller's whole-arm state check
+``is_valid(q)`` and, optionally, the caller's exact polyline check ``motion_valid(W)``.
+
+Decisions (OMPL 2.0.1, nanobind bindings; see NOTES.md for the evidence):
+
+* **Space.** Joint space is the box ``[lower, upper]``: an ``ob.RealVectorStateSpace`` with the
+  joint limits. A revolute joint limited to [-pi, pi] is an interval, not a circle: there is no
+  wrap-around, so every waypoint and every straight edge stays inside the limits.
+* **Straight line first.** If the straight start-goal edge passes the checks, it is returned as
+  is (two waypoints) without calling OMPL.
+* **Determinism.** The bindings cannot install a custom state sampler (no
+  ``setStateSamplerAllocator``), so sampling stays OMPL's. Every OMPL ``RNG`` (the planner's state
+  sampler, the GNAT nearest-neighbour pivot selectors, the space's random default projection)
+  draws its seed from one process-global seed generator when it is constructed, and
+  ``ou.RNG.setSeed(s)`` re-seeds that generator even after seeds were handed out (OMPL then logs
+  an error, which is silenced). So each OMPL solve calls ``setSeed`` with a value derived from
+  ``(seed, solve index)`` right before it builds fresh OMPL objects, under a process-wide lock.
+  Termination is an iteration budget counted in a Python ``PlannerTerminationCondition``
+  (evaluated once per RRT-Connect iteration); wall-clock time is only a safety cap. Hence any
+  path that *is* returned is bit-identical for the same inputs and seed; hitting the time cap can
+  only turn a success into ``None``. Simplification is our own numpy shortcutting driven by a
+  ``numpy.random.Generator`` seeded from ``seed`` and bounded by an attempt count, never by time.
+* **Checks.** OMPL checks its edges discretely (``resolution`` x the joint-box diagonal per step,
+  OMPL's ``DiscreteMotionValidator``); our shortcuts use the same discrete check plus
+  ``motion_valid`` on the candidate edge. When ``motion_valid`` is given, every raw OMPL edge is
+  checked with it; an edge it rejects (a thin obstacle between discrete samples) is repaired by
+  re-planning that edge with OMPL at ``repair_refinement`` times the resolution, at most
+  ``max_repairs`` times in total, else ``None``. The final polyline must pass ``motion_valid`` as
+  a whole (if the simplified one does not, the unsimplified one is tried, else ``None``).
+* **Quiet.** OMPL's log level is set to ``LOG_NONE`` for the duration of each OMPL solve and
+  restored after (the wheel's default is ``LOG_DEBUG``). nanobind reports "leaked instances /
+  types / functions" at exit when OMPL objects are still alive then. So every OMPL object is a
+  local of one helper (``_rrt_connect``) that deletes them in ``finally``; the callbacks handed to
+  OMPL refer only to plain Python state (``_Query``), never to OMPL objects; the state callback
+  copies the OMPL state into numpy and drops it before calling ``is_valid``. An exception raised
+  by ``is_valid`` inside OMPL is caught, ends the solve, and is re-raised once the OMPL objects are
+  gone; its traceback then reaches only OMPL-free frames (a callback frame's ``f_back`` is the
+  helper's frame, hence the explicit deletes).
+* **Threads.** OMPL's seed generator and log level are process-global, so OMPL solves are
+  serialised by a lock; concurrent calls are safe but do not run OMPL in parallel.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import itertools
+import math
+import operator
+import threading
+import time
+from collections import deque
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from ompl import base as ob
+from ompl import geometric as og
+from ompl import util as ou
+
+from swarmplan.planner.shortcut import simplify_path
+
+__all__ = ["FreeMotionSettings", "FreePath", "plan_free_motion"]
+
+StateCheck = Callable[[np.ndarray], bool]
+"""``is_valid(q)``: True when joint configuration ``q`` (nq,) [rad] is collision-free."""
+MotionCheck = Callable[[np.ndarray], bool]
+"""``motion_valid(W)``: True when polyline ``W`` (M, nq) [rad], straight joint-space edges, is
+collision-free (the caller's exact check)."""
+
+_OMPL_LOCK = threading.RLock()
+_OMPL_SEED_MODULUS = 2_147_483_562  # seeds 1..2**31-2 (ranlux24_base reduces seeds mod 2147483563)
+_SHORTCUT_STREAM = 0x5C0DE  # SeedSequence key separating the shortcut stream from OMPL's seeds
+
+
+@dataclass(frozen=True)
+class FreeMotionSettings:
+    """Budgets and tolerances of :func:`plan_free_motion`.
+
+    Attributes:
+        planner: The OMPL planner; only ``"rrt_connect"`` (``og.RRTConnect``).
+        max_iterations: Deterministic budget: RRT-Connect iterations per OMPL solve.
+        max_time_s: Wall-clock safety cap [s] over all OMPL solves of one call. Reaching it
+            returns ``None`` (machine-speed dependent), so set it well above the time
+            ``max_iterations`` takes.
+        range: RRT-Connect's maximum extension step [rad] (joint-space Euclidean); ``None`` for
+            OMPL's default, 0.2 x the diagonal of the joint box.
+        resolution: Discrete edge-check step as a fraction of the joint-box diagonal (OMPL's
+            state-validity-checking resolution), 0 < resolution < 1. E.g. 0.005 on a 5-joint arm
+            with [-pi, pi] limits is a step of 0.07 rad.
+        simplify: Shorten the path by deterministic shortcutting and vertex reduction.
+        shortcut_attempts: Random partial-shortcut attempts when simplifying.
+        max_repairs: Total OMPL re-plans of edges that ``motion_valid`` rejects.
+        repair_refinement: Factor applied to the resolution at each repair depth (0 < f < 1).
+    """
+
+    planner: Literal["rrt_connect"] = "rrt_connect"
+    max_iterations: int = 10_000
+    max_time_s: float = 30.0
+    range: float | None = None
+    resolution: float = 0.005
+    simplify: bool = True
+    shortcut_attempts: int = 100
+    max_repairs: int = 4
+    repair_refinement: float = 0.25
+
+    def __post_init__(self) -> None:
+        if self.planner != "rrt_connect":
+            raise ValueError(f"planner must be 'rrt_connect', got {self.planner!r}")
+        if self.max_iterations < 1:
+            raise ValueError(f"max_iterations must be >= 1, got {self.max_iterations}")
+        if not self.max_time_s > 0.0:
+            raise ValueError(f"max_time_s must be > 0, got {self.max_time_s}")
+        if self.range is not None and not (math.isfinite(self.range) and self.range > 0.0):
+            raise ValueError(f"range must be None or > 0 [rad], got {self.range}")
+        if not 0.0 < self.resolution < 1.0:
+            raise ValueError(f"resolution must be in (0, 1), got {self.resolution}")
+        if self.shortcut_attempts < 0:
+            raise ValueError(f"shortcut_attempts must be >= 0, got {self.shortcut_attempts}")
+        if self.max_repairs < 0:
+            raise ValueError(f"max_repairs must be >= 0, got {self.max_repairs}")
+        if not 0.0 < self.repair_refinement < 1.0:
+            raise ValueError(f"repair_refinement must be in (0, 1), got {self.repair_refinement}")
+
+
+@dataclass(frozen=True, eq=False)
+class FreePath:
+    """A planned joint-space polyline and what it cost.
+
+    Attributes:
+        waypoints: (M, nq) joint values [rad], M >= 2, read-only; the first row is ``start`` and
+            the last is ``goal``, exactly. Executed as straight joint-space edges.
+        planning_time_s: Wall-clock time [s] of the straight-line try, OMPL solves and repairs.
+        simplify_time_s: Wall-clock time [s] of the shortcutting and the final check.
+        states_checked: Calls of ``is_valid`` (start and goal included).
+        motions_checked: Calls of ``motion_valid``.
+        iterations: RRT-Connect iterations over all OMPL solves.
+        ompl_solves: OMPL solves (0 when the straight line was valid; 1 + repairs otherwise).
+        repaired_edges: OMPL edges rejected by ``motion_valid`` and re-planned.
+    """
+
+    waypoints: np.ndarray
+    planning_time_s: float
+    simplify_time_s: float
+    states_checked: int
+    motions_checked: int
+    iterations: int
+    ompl_solves: int
+    repaired_edges: int
+
+    @property
+    def length(self) -> float:
+        """Joint-space Euclidean length [rad] of the polyline."""
+        return float(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1).sum())
+
+
+def plan_free_motion(
+    start: np.ndarray,
+    goal: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    is_valid: StateCheck,
+    *,
+    motion_valid: MotionCheck | None = None,
+    seed: int = 0,
+    settings: FreeMotionSettings | None = None,
+) -> FreePath | None:
+    """Plan a collision-free joint-space path from ``start`` to ``goal``.
+
+    Args:
+        start: (nq,) start configuration [rad].
+        goal: (nq,) goal configuration [rad].
+        lower: (nq,) lower joint limits [rad]; ``lower < upper`` element-wise.
+        upper: (nq,) upper joint limits [rad].
+        is_valid: Whole-arm state check; gets a fresh float64 (nq,) array.
+        motion_valid: Optional exact check of a polyline (M, nq) [rad] of straight joint-space
+            edges. When given, the returned path passes it.
+        seed: Non-negative integer; equal inputs and seed give bit-identical waypoints.
+        settings: Budgets and tolerances; ``FreeMotionSettings()`` when ``None``.
+
+    Returns:
+        The path, or ``None`` when none was found within the budget (iterations, time cap,
+        repairs).
+
+    Raises:
+        ValueError: Malformed arrays or limits, a negative seed, or a start/goal that is outside
+            the limits or rejected by ``is_valid`` (the message names which).
+    """
+    settings = FreeMotionSettings() if settings is None else settings
+    seed = operator.index(seed)
+    if seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed}")
+    lower, upper = _as_limits(lower, upper)
+    start = _as_configuration("start", start, lower, upper)
+    goal = _as_configuration("goal", goal, lower, upper)
+
+    t0 = time.perf_counter()
+    query = _Query(is_valid, motion_valid, lower, upper, settings, seed, t0 + settings.max_time_s)
+    if not query.valid(start):
+        raise ValueError("start configuration is invalid: is_valid(start) returned False")
+    if not query.valid(goal):
+        raise ValueError("goal configuration is invalid: is_valid(goal) returned False")
+
+    if query.edge_ok(start, goal, settings.resolution):
+        raw = np.stack([start, goal])
+    else:
+        raw = query.solve(start, goal, settings.resolution)
+        if raw is None:
+            return None
+        raw[0], raw[-1] = start, goal
+    t1 = time.perf_counter()
+
+    path = raw
+    if settings.simplify and len(raw) > 2:
+        path = simplify_path(raw, query, np.random.default_rng([seed, _SHORTCUT_STREAM]))
+    if motion_valid is not None and not query.motion_ok(path):
+        if path is raw or not query.motion_ok(raw):
+            return None
+        path = raw
+    t2 = time.perf_counter()
+
+    waypoints = np.array(path, dtype=np.float64)
+    waypoints.flags.writeable = False
+    return FreePath(
+        waypoints=waypoints,
+        planning_time_s=t1 - t0,
+        simplify_time_s=t2 - t1,
+        states_checked=query.states_checked,
+        motions_checked=query.motions_checked,
+        iterations=query.iterations,
+        ompl_solves=query.ompl_solves,
+        repaired_edges=query.repaired_edges,
+    )
+
+
+class _Query:
+    """Mutable state of one :func:`plan_free_motion` call: checks, counters, budgets.
+
+    Holds no OMPL object, so the callbacks OMPL stores (which refer to it) create no reference
+    cycle through C++.
+    """
+
+    def __init__(
+        self,
+        is_valid: StateCheck,
+        motion_valid: MotionCheck | None,
+        lower: np.ndarray,
+        upper: np.ndarray,
+        settings: FreeMotionSettings,
+        seed: int,
+        deadline: float,
+    ) -> None:
+        self.is_valid = is_valid
+        self.motion_valid = motion_valid
+        self.lower = lower
+        self.upper = upper
+        self.settings = settings
+        self.seed = seed
+        self.deadline = deadline
+        self.extent = float(np.linalg.norm(upper - lower))  # OMPL's getMaximumExtent()
+        self.states_checked = 0
+        self.motions_checked = 0
+        self.iterations = 0
+        self.ompl_solves = 0
+        self.repaired_edges = 0
+        self.error: BaseException | None = None
+
+    # -- checks ---------------------------------------------------------------------------------
+
+    def valid(self, q: np.ndarray) -> bool:
+        """Counted ``is_valid`` on a copy of ``q`` (the caller may keep or modify it)."""
+        self.states_checked += 1
+        return bool(self.is_valid(q.copy()))
+
+    def motion_ok(self, polyline: np.ndarray) -> bool:
+        """Counted ``motion_valid(polyline)``; True when no motion check was given."""
+        if self.motion_valid is None:
+            return True
+        self.motions_checked += 1
+        return bool(self.motion_valid(np.array(polyline, dtype=np.float64)))
+
+    def discrete_ok(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        """OMPL-style discrete edge check; ``a`` is assumed valid, ``b`` and interior are checked.
+
+        Interior points ``a + (b - a) k / n`` (``n = ceil(|b - a| / (resolution * extent))``) are
+        checked in bisection order, like ``ob.DiscreteMotionValidator``.
+        """
+        if not self.valid(b):
+            return False
+        n = math.ceil(float(np.linalg.norm(b - a)) / (resolution * self.extent))
+        delta = b - a
+        return all(self.valid(a + delta * (k / n)) for k in _bisection_order(n))
+
+    def edge_ok(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
+        """Discrete check of edge a-b, then ``motion_valid`` on it."""
+        return self.discrete_ok(a, b, resolution) and self.motion_ok(np.stack([a, b]))
+
+    # -- OMPL with repairs ----------------------------------------------------------------------
+
+    def solve(self, a: np.ndarray, b: np.ndarray, resolution: float) -> np.ndarray | None:
+        """RRT-Connect a -> b, then re-plan each edge ``motion_valid`` rejects (finer resolution).
+
+        Returns:
+            (M, nq) waypoints from ``a`` to ``b`` or ``None``.
+
+        Raises:
+            BaseException: Whatever ``is_valid`` raised inside OMPL.
+        """
+        if time.perf_counter() > self.deadline:
+            return None
+        ompl_seed = 1 + int(
+            np.random.SeedSequence([self.seed, self.ompl_solves]).generate_state(1)[0]
+            % _OMPL_SEED_MODULUS
+        )
+        self.ompl_solves += 1
+        with _OMPL_LOCK, _quiet_ompl():
+            raw = _rrt_connect(a, b, resolution, ompl_seed, self)
+        if self.error is not None:
+            error, self.error = self.error, None
+            raise error
+        if raw is None or self.motion_valid is None:
+            return raw
+        out = [raw[0]]
+        for p, q in itertools.pairwise(raw):
+            if not self.motion_ok(np.stack([p, q])):
+                if self.repaired_edges >= self.settings.max_repairs:
+                    return None
+                self.repaired_edges += 1
+                fine = resolution * self.settings.repair_refinement
+                sub = self.solve(p, q, fine)
+                if sub is None:
+                    return None
+                out.extend(sub[1:-1])
+            out.append(q)
+        return np.array(out)
+
+    def ompl_validity_checker(self, nq: int) -> Callable[[ob.State], bool]:
+        """The ``is_valid`` adapter given to OMPL (refers to ``self`` only, never to OMPL)."""
+
+        def check(state: ob.State) -> bool:
+            if self.error is not None:
+                return False
+            q = np.array(state[0:nq], dtype=np.float64)
+            del state  # keep OMPL's state out of any traceback
+            try:
+                return self.valid(q)
+            except BaseException as exc:
+                self.error = exc
+                return False
+
+        return check
+
+    def ompl_termination(self) -> Callable[[], bool]:
+        """The termination predicate given to OMPL: iteration budget, error, time cap."""
+        budget = self.settings.max_iterations
+        count = 0
+
+        def terminate() -> bool:
+            nonlocal count
+            if count >= budget or self.error is not None or time.perf_counter() > self.deadline:
+                return True
+            count += 1
+            self.iterations += 1
+            return False
+
+        return terminate
+
+
+def _rrt_connect(
+    a: np.ndarray, b: np.ndarray, resolution: float, ompl_seed: int, query: _Query
+) -> np.ndarray | None:
+    """One seeded OMPL RRT-Connect solve; every OMPL object is local and dropped on return.
+
+    The OMPL locals are deleted explicitly in ``finally``: a Python frame entered from OMPL
+    (``is_valid``) has this frame as ``f_back``, so an exception raised there and kept by the
+    caller keeps this frame, and would keep its OMPL objects alive until exit (nanobind then
+    reports leaks).
+
+    Returns:
+        (M, nq) waypoints of the exact solution, or ``None`` (budget reached or error).
+    """
+    nq = a.size
+    space = bounds = si = start = goal = pdef = planner = status = states = None
+    try:
+        ou.RNG.setSeed(ompl_seed)  # re-seeds OMPL's global seed generator, before any object
+        space = ob.RealVectorStateSpace(nq)
+        bounds = ob.RealVectorBounds(nq)
+        for i in range(nq):
+            bounds.setLow(i, float(query.lower[i]))
+            bounds.setHigh(i, float(query.upper[i]))
+        space.setBounds(bounds)
+        si = ob.SpaceInformation(space)
+        si.setStateValidityChecker(query.ompl_validity_checker(nq))
+        si.setStateValidityCheckingResolution(resolution)
+        si.setup()
+        start = si.allocState()
+        goal = si.allocState()
+        start[0:nq] = a.tolist()
+        goal[0:nq] = b.tolist()
+        pdef = ob.ProblemDefinition(si)
+        pdef.setStartAndGoalStates(start, goal)
+        planner = og.RRTConnect(si)
+        if query.settings.range is not None:
+            planner.setRange(query.settings.range)
+        planner.setProblemDefinition(pdef)
+        planner.setup()
+        status = planner.solve(ob.PlannerTerminationCondition(query.ompl_termination()))
+        if status.getStatus() != ob.PlannerStatus.EXACT_SOLUTION or query.error is not None:
+            return None
+        states = pdef.getSolutionPath().getStates()
+        return np.array([s[0:nq] for s in states], dtype=np.float64)
+    finally:
+        del space, bounds, si, start, goal, pdef, planner, status, states
+
+
+@functools.lru_cache(maxsize=1024)
+def _bisection_order(n: int) -> tuple[int, ...]:
+    """Indices 1..n-1 in OMPL's breadth-first bisection order."""
+    order: list[int] = []
+    queue = deque([(1, n - 1)] if n >= 2 else [])
+    while queue:
+        lo, hi = queue.popleft()
+        mid = (lo + hi) // 2
+        order.append(mid)
+        if lo < mid:
+            queue.append((lo, mid - 1))
+        if hi > mid:
+            queue.append((mid + 1, hi))
+    return tuple(order)
+
+
+@contextlib.contextmanager
+def _quiet_ompl() -> Iterator[None]:
+    """Set OMPL's log level to LOG_NONE, restoring the previous level afterwards."""
+    previous = ou.getLogLevel()
+    ou.setLogLevel(ou.LOG_NONE)
+    try:
+        yield
+    finally:
+        ou.setLogLevel(previous)
+
+
+def _as_limits(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Validate joint limits [rad]: equal 1-D shapes, finite, lower < upper."""
+    lo = np.array(lower, dtype=np.float64)
+    hi = np.array(upper, dtype=np.float64)
+    if lo.ndim != 1 or lo.size == 0 or lo.shape != hi.shape:
+        raise ValueError(f"lower and upper must be equal 1-D shapes, got {lo.shape}, {hi.shape}")
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        raise ValueError("joint limits must be finite")
+    bad = np.flatnonzero(~(lo < hi))
+    if bad.size:
+        k = int(bad[0])
+        raise ValueError(f"joint {k}: lower limit {lo[k]} must be below upper limit {hi[k]}")
+    return lo, hi
+
+
+def _as_configuration(name: str, q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Validate ``start``/``goal`` [rad]: shape (nq,), finite, within the limits."""
+    arr = np.array(q, dtype=np.float64)
+    if arr.shape != lower.shape:
+        raise ValueError(f"{name} must have shape {lower.shape}, got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} configuration must be finite, got {arr.tolist()}")
+    out = np.flatnonzero((arr < lower) | (arr > upper))
+    if out.size:
+        k = int(out[0])
+        raise ValueError(
+            f"{name} configuration is outside the joint limits: joint {k} = {arr[k]} "
+            f"not in [{lower[k]}, {upper[k]}]"
+        )
+    return arr
