@@ -6,6 +6,12 @@ makes that edge's length infinite. Here "meets" means: comes within the scene's
 A target that is itself inside an obstacle or within ``margin`` of one is bad input: every edge
 to it would be blocked, so :func:`distance_matrix` raises :class:`TargetObstacleError` naming the
 target and the obstacle.
+
+Scale: a broad phase (:mod:`swarmplan.collision.broad_phase`) rules most (segment, obstacle)
+pairs out with vectorised lower bounds, and only the rest go to coal, in one batched loop
+(:func:`~swarmplan.collision.segments.segment_obstacle_distances`). Measured with
+``scripts/bench_scale.py``: 1000 targets (499 500 segments) against 2 / 7 cylinders in
+0.34 / 1.2 s, against ~27 / 33 s for one coal query per segment.
 """
 
 from __future__ import annotations
@@ -14,7 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarmplan.collision.segments import CONTACT_TOLERANCE, segment_distances
+from swarmplan.collision.broad_phase import pair_lower_bounds
+from swarmplan.collision.segments import CONTACT_TOLERANCE, segment_obstacle_distances
 from swarmplan.errors import SceneError
 from swarmplan.obstacles import CoalObstacle, build_obstacles
 
@@ -60,12 +67,18 @@ class DistanceMatrix:
             shape (n, n) [m].
         blocked: Blocked pairs ``(i, j)`` with ``i < j`` (0-based), in lexicographic order.
         min_distance: Signed clearance of each segment from the obstacles, shape (n, n) [m];
-            the diagonal holds each target's own clearance; ``inf`` without obstacles.
-        nearest: Index of the obstacle closest to each segment, shape (n, n) (−1: none).
+            the diagonal holds each target's own clearance; ``inf`` without obstacles. Exact
+            for every blocked pair and for the unblocked pair(s) with the smallest clearance;
+            for the other unblocked pairs it may be a lower bound (always above ``margin``).
+        nearest: Index of the obstacle closest to each segment, shape (n, n) (−1: none);
+            where ``min_distance`` is a lower bound, the obstacle with the smallest bound.
         margin: The clearance a segment had to keep [m].
         obstacles: Names of the obstacles, in scene order.
         per_obstacle: Signed clearance of each segment from each obstacle,
-            shape (n, n, n_obstacles) [m] (the diagonal: each target's).
+            shape (n, n, n_obstacles) [m] (the diagonal: each target's, exact). An entry is
+            coal's exact distance when the broad phase could not rule that obstacle out
+            (its lower bound was within ``margin``), else that lower bound, which is above
+            ``margin`` and never above the exact value; so :meth:`blocking` is exact.
     """
 
     lengths: np.ndarray
@@ -150,6 +163,13 @@ def distance_matrix_from(
 ) -> DistanceMatrix:
     """The distance matrix of target points against coal obstacles (targets not validated).
 
+    A broad phase (:mod:`swarmplan.collision.broad_phase`) bounds every (pair, obstacle)
+    distance from below in numpy; only the entries whose bound is within ``margin`` go to
+    coal's exact query, so which pairs are blocked is decided exactly, as if every segment had
+    been checked. Afterwards the unblocked pairs' smallest entries are refined until the
+    smallest clearance of any unblocked pair is exact (see :class:`DistanceMatrix` for what
+    the other entries hold).
+
     Args:
         targets: Target points, shape (n, 3) [m].
         obstacles: The coal obstacles.
@@ -163,27 +183,62 @@ def distance_matrix_from(
     blocked = []
     per = np.full((n, n, len(obstacles)), np.inf)
     if obstacles:
-        clearance = target_clearance(targets, obstacles)
-        per[np.arange(n), np.arange(n)] = np.column_stack(
-            [o.point_clearance(targets) for o in obstacles]
-        )
-        min_distance[np.arange(n), np.arange(n)] = clearance.distance
-        nearest[np.arange(n), np.arange(n)] = clearance.obstacle
-        for i in range(n):
-            for j in range(i + 1, n):
-                d = segment_distances(targets[i], targets[j], obstacles)
-                per[i, j] = per[j, i] = d
-                k = int(np.argmin(d))
-                min_distance[i, j] = min_distance[j, i] = d[k]
-                nearest[i, j] = nearest[j, i] = k
-                if d[k] <= margin + CONTACT_TOLERANCE:
-                    blocked.append((i, j))
-                    lengths[i, j] = lengths[j, i] = np.inf
+        points = np.column_stack([o.point_clearance(targets) for o in obstacles])  # (n, n_obs)
+        k = np.argmin(points, axis=1)
+        diagonal = np.arange(n)
+        per[diagonal, diagonal] = points
+        min_distance[diagonal, diagonal] = points[diagonal, k]
+        nearest[diagonal, diagonal] = k
+        i, j = np.triu_indices(n, 1)
+        entry, _ = _pair_distances(targets, i, j, obstacles, points, margin)
+        per[i, j] = per[j, i] = entry
+        k = np.argmin(entry, axis=1)
+        closest = entry[np.arange(len(i)), k]
+        min_distance[i, j] = min_distance[j, i] = closest
+        nearest[i, j] = nearest[j, i] = k
+        hit = closest <= margin + CONTACT_TOLERANCE
+        blocked = [(int(a), int(b)) for a, b in zip(i[hit], j[hit], strict=True)]
+        lengths[i[hit], j[hit]] = lengths[j[hit], i[hit]] = np.inf
     np.fill_diagonal(lengths, 0.0)
     for a in (lengths, min_distance, nearest, per):
         a.setflags(write=False)
     names = tuple(o.name for o in obstacles)
     return DistanceMatrix(lengths, blocked, min_distance, nearest, float(margin), names, per)
+
+
+def _pair_distances(
+    targets: np.ndarray,
+    i: np.ndarray,
+    j: np.ndarray,
+    obstacles: tuple[CoalObstacle, ...],
+    points: np.ndarray,
+    margin: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each pair segment's signed distance to each obstacle, exact where it matters [m].
+
+    Returns:
+        ``(entry, exact)``, both shape (pairs, n_obstacles): coal's exact value where
+        ``exact``, else the broad phase's lower bound (always above ``margin``).
+    """
+    entry = pair_lower_bounds(targets, (i, j), obstacles, within=margin + CONTACT_TOLERANCE)
+    exact = np.zeros(entry.shape, dtype=bool)
+
+    def refine(todo: np.ndarray) -> None:
+        rows, ks = np.nonzero(todo)
+        ends = np.stack([points[i[rows], ks], points[j[rows], ks]], axis=1)
+        entry[rows, ks] = segment_obstacle_distances(
+            targets[i[rows]], targets[j[rows]], ks, obstacles, endpoint_clearance=ends
+        )
+        exact[rows, ks] = True
+
+    refine(entry <= margin + CONTACT_TOLERANCE)  # the narrow phase: decides every blocked pair
+    free = entry.min(axis=1) > margin + CONTACT_TOLERANCE
+    while free.any():  # make the smallest clearance of an unblocked pair exact
+        todo = free[:, None] & ~exact & (entry <= entry[free].min())
+        if not todo.any():
+            break
+        refine(todo)
+    return entry, exact
 
 
 def distance_matrix(scene) -> DistanceMatrix:

@@ -66,6 +66,89 @@ def segment_transform(p: np.ndarray, q: np.ndarray) -> tuple[float, coal.Transfo
     return length, coal.Transform3s(R, 0.5 * (p + q))
 
 
+def segment_transforms(P: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`segment_transform` for many segments at once, vectorised.
+
+    Args:
+        P: Segment starts, shape (m, 3) [m].
+        Q: Segment ends, shape (m, 3) [m].
+
+    Returns:
+        ``(lengths, rotations)``: shape (m,) [m] and (m, 3, 3); the placement's translation is
+        the midpoint ``(P + Q) / 2``. The same formulas as :func:`segment_transform`.
+    """
+    d = Q - P
+    lengths = np.linalg.norm(d, axis=1)
+    R = np.broadcast_to(np.eye(3), (len(P), 3, 3)).copy()
+    moving = lengths > 0.0
+    z = d[moving] / lengths[moving, None]
+    helper = np.where(
+        (np.abs(z[:, 0]) < 0.9)[:, None], np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
+    )
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x, axis=1)[:, None]
+    R[moving] = np.stack([x, np.cross(z, x), z], axis=2)
+    return lengths, R
+
+
+def segment_obstacle_distances(
+    P: np.ndarray,
+    Q: np.ndarray,
+    which: np.ndarray,
+    obstacles: Sequence[CoalObstacle],
+    endpoint_clearance: np.ndarray | None = None,
+) -> np.ndarray:
+    """Exact signed distance of segment ``P[m] → Q[m]`` to obstacle ``which[m]``, for many m.
+
+    The same query and rules as :func:`segment_distances` (coal, GJK tolerance
+    :data:`~swarmplan.obstacles.GJK_TOLERANCE`, a mesh's inside test on the endpoints), with
+    the placements computed in numpy and one coal request reused, so a query costs a few
+    microseconds instead of ~50.
+
+    Args:
+        P: Segment starts, shape (m, 3) [m].
+        Q: Segment ends, shape (m, 3) [m].
+        which: Obstacle index of each query, shape (m,).
+        obstacles: The coal obstacles.
+        endpoint_clearance: Optional (m, 2) signed clearance of each query's two endpoints from
+            its obstacle [m] (used for meshes; computed when not given).
+
+    Returns:
+        Shape (m,) [m].
+    """
+    P = np.asarray(P, dtype=float).reshape(-1, 3)
+    Q = np.asarray(Q, dtype=float).reshape(-1, 3)
+    which = np.asarray(which, dtype=int).reshape(-1)
+    lengths, R = segment_transforms(P, Q)
+    centres = 0.5 * (P + Q)
+    req, res = coal.DistanceRequest(), coal.DistanceResult()
+    req.gjk_tolerance = GJK_TOLERANCE
+    out = np.empty(len(P))
+    geometries = [o.geometry for o in obstacles]
+    placements = [o.coal_transform for o in obstacles]
+    for m in range(len(P)):
+        k = int(which[m])
+        res.clear()
+        tf = coal.Transform3s(R[m], centres[m])
+        out[m] = coal.distance(
+            coal.Capsule(0.0, float(lengths[m])), tf, geometries[k], placements[k], req, res
+        )
+    for k, obstacle in enumerate(obstacles):
+        if obstacle.mesh is None:
+            continue
+        rows = np.nonzero((which == k) & (out > 0.0))[0]
+        if len(rows) == 0:
+            continue
+        if endpoint_clearance is not None:
+            ends = np.asarray(endpoint_clearance, dtype=float)[rows].min(axis=1)
+        else:
+            ends = obstacle.point_clearance(np.concatenate([P[rows], Q[rows]]))
+            ends = np.minimum(ends[: len(rows)], ends[len(rows) :])
+        inside = ends < 0.0
+        out[rows[inside]] = ends[inside]
+    return out
+
+
 def segment_distances(
     p: np.ndarray, q: np.ndarray, obstacles: Sequence[CoalObstacle]
 ) -> np.ndarray:
