@@ -9,6 +9,7 @@ solver; each returns a frozen :class:`TourResult`::
 """
 
 from swarmplan.tour.exact import MAX_EXACT_NODES, solve_exact
+from swarmplan.tour.lkh import lkh_available, reference_length, solve_lkh
 from swarmplan.tour.local_search import nearest_neighbour, solve_two_opt, two_opt
 from swarmplan.tour.maco import MacoSettings, solve_maco
 from swarmplan.tour.problem import TourProblem
@@ -19,8 +20,11 @@ __all__ = [
     "MacoSettings",
     "TourProblem",
     "TourResult",
+    "lkh_available",
     "nearest_neighbour",
+    "reference_length",
     "solve_exact",
+    "solve_lkh",
     "solve_maco",
     "solve_two_opt",
     "two_opt",
