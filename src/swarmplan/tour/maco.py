@@ -1,8 +1,33 @@
 """Ant colony system (ACS, the paper's Eq. 6–11) and multigroup ant colony (MACO, Eq. 12–14).
 
-All ants of an iteration build their tours together: a loop over the ``n − 1`` construction steps,
-each step one set of numpy operations on (ants, n) arrays. Ants start at the problem's first
-target. ``groups = 1`` is plain ACS.
+All ants of an iteration build their tours together, one construction step at a time. Ants
+start at the problem's first target. ``groups = 1`` is plain ACS.
+
+**Two paths, one algorithm** (the choice of path):
+
+* *numpy* (``candidates = None``, and every problem below ``candidates_min_n`` targets): each
+  of the ``n − 1`` steps is one set of numpy operations on (ants, n) arrays; pheromone and
+  heuristic are full (n, n) matrices; the local search is the exact best-improvement 2-opt +
+  Or-opt of :mod:`swarmplan.tour.local_search`, O(n²) per applied move. The ``paper`` preset
+  always takes it (the study numbers of docs/ordering.md are unchanged, bit for bit).
+* *candidate lists* (``candidates = k``): what ACS implementations do at scale. Each ant
+  chooses among the k nearest unblocked targets of its position (:mod:`swarmplan.tour.
+  neighbours`), pheromone is stored on those (n, k) edge slots only (O(n·k)), construction is
+  compiled (:mod:`swarmplan.tour.candidate_acs`) and the local search is neighbour-list 2-opt
+  + Or-opt with don't-look bits, optionally sequential 3-opt and Lin–Kernighan chains of them
+  (:mod:`swarmplan.tour.neighbour_search`), all with numba. From :data:`REFERENCE_MIN_N`
+  targets on, an ant's search starts only from the targets whose tour neighbours differ from
+  the best tour so far (measured: half the time per iteration at 150–1000 targets for the same
+  quality; below, it costs reliability — scenes/pillars24.toml 87 % instead of 100 % of runs
+  at the best known tour — and saves nothing).
+
+The ``tuned`` preset takes the candidate path from 50 targets on (k = 12, 3-opt, chains of up
+to 5): below that the numpy path is fast (0.2–0.6 s) and needs no compiler start-up (importing
+numba and loading its cached kernels costs ≈ 0.4 s per process); above it the numpy local
+search grows as n³ (150 targets: 18 s where the candidate path takes 0.1–0.7 s). Measured with
+``scripts/bench_scale.py`` and ``scripts/bench_order.py --reliability [--candidates]``. Blocked
+pairs stay exact on both paths: they are never candidates, have η = 0, and a tour that uses one
+has length ``inf`` and is never returned (:class:`InfeasibleError` when no ant finds another).
 
 Construction (Eq. 7–10): ant at node ``a`` moves to an unvisited ``k`` with probability
 ∝ τ(a, k)^ζ · η(a, k)^β, η = 1/d (Eq. 9), by roulette wheel (Eq. 8, 10); with probability ``q0``
@@ -68,6 +93,10 @@ Evaporate = Literal["all", "deposited"]
 Preset = Literal["paper", "tuned"]
 
 PRESETS: tuple[str, ...] = ("paper", "tuned")
+
+REFERENCE_MIN_N = 100
+"""From this many targets on, the candidate path's local search starts from the targets whose
+tour neighbours differ from the best tour so far only (module docstring)."""
 _CHOICES = {
     "pheromone": ("shared", "per_group"),
     "merge": ("geometric", "arithmetic"),
@@ -102,6 +131,17 @@ class MacoSettings:
         evaporate: Which edges evaporate in the global update.
         patience: Stop once the best tour has not improved for this many iterations
             (``None``: always run every iteration); the history is then shorter.
+        candidates: ``k``: ants choose among each target's k nearest unblocked targets
+            (ACS candidate lists), pheromone is kept on those edges only, and construction and
+            local search are the compiled ones (:mod:`swarmplan.tour.candidate_acs`,
+            :mod:`swarmplan.tour.neighbour_search`); ``None``: every target, the paper's Eq. 7
+            on full (n, n) matrices in numpy.
+        candidates_min_n: Use candidate lists only from this many targets on; smaller problems
+            take the numpy path (module docstring: the choice of path).
+        three_opt: On the candidate-list path, the local search also tries sequential 3-opt
+            moves (ignored by the numpy path, whose search is 2-opt + Or-opt).
+        lk_depth: With ``three_opt``: chain up to this many 3-opt moves Lin–Kernighan style
+            when no single move improves (1: none).
     """
 
     ants: int = 120
@@ -121,6 +161,10 @@ class MacoSettings:
     exchange: Exchange = "swap"
     evaporate: Evaporate = "all"
     patience: int | None = None
+    candidates: int | None = None
+    candidates_min_n: int = 0
+    three_opt: bool = False
+    lk_depth: int = 1
 
     def __post_init__(self) -> None:
         if not (isinstance(self.groups, int) and self.groups >= 1):
@@ -143,6 +187,16 @@ class MacoSettings:
             isinstance(self.patience, int) and self.patience >= 1
         ):
             raise InputError(f"patience must be an integer >= 1, got {self.patience!r}")
+        if self.candidates is not None and not (
+            isinstance(self.candidates, int) and self.candidates >= 2
+        ):
+            raise InputError(f"candidates must be an integer >= 2, got {self.candidates!r}")
+        if not (isinstance(self.lk_depth, int) and self.lk_depth >= 1):
+            raise InputError(f"lk_depth must be an integer >= 1, got {self.lk_depth!r}")
+        if not (isinstance(self.candidates_min_n, int) and self.candidates_min_n >= 0):
+            raise InputError(
+                f"candidates_min_n must be an integer >= 0, got {self.candidates_min_n!r}"
+            )
         if not 0.0 <= self.q0 <= 1.0 or not 0.0 <= self.xi <= 1.0:
             raise InputError(f"q0 and xi must be in [0, 1], got {self.q0}, {self.xi}")
         for name, choices in _CHOICES.items():
@@ -156,12 +210,15 @@ class MacoSettings:
         """Named parameter sets, with keyword overrides.
 
         ``paper``: the paper's Section 7.1 (120 ants, 1000 iterations, ρ = 0.4, ζ ~ U[0, 1] per
-        iteration, β = 1 − ζ, pure roulette, Eq. 13 merge). ``tuned``: ACS with q0 = 0.9,
-        ζ = 1, β = 5, q0 = 0.5, ρ = 0.1 on the best-so-far tour,
-        local update ξ = 0.1, 2-opt + Or-opt on every ant's tour, 8 ants, at most 200
-        iterations, stopping after 100 without improvement, one group. Measured on the paper
-        scene and two harder ones (docs/ordering.md): every run of 100 reached the best known
-        tour, within 50 iterations.
+        iteration, β = 1 − ζ, pure roulette, Eq. 13 merge), always on the numpy path.
+        ``tuned``: ACS with ζ = 1, β = 5, q0 = 0.5, ρ = 0.1 on the best-so-far tour, local
+        update ξ = 0.1, local search on every ant's tour, 8 ants, at most 200 iterations,
+        stopping after 100 without improvement, one group; from 50 targets on with candidate
+        lists of 12 and 2-opt + Or-opt + 3-opt with Lin–Kernighan chains of up to 5 moves,
+        below on the numpy path with 2-opt + Or-opt. Measured on the paper scene and two
+        harder ones (docs/ordering.md): every run of 100 reached the best known tour, within
+        50 iterations; on 150–1000 generated targets within 0.2–0.3 % of LKH-3
+        (``scripts/bench_scale.py``).
 
         Overrides that are ``None`` keep the preset's value (use :func:`dataclasses.replace` to
         set a field to ``None``).
@@ -184,6 +241,10 @@ class MacoSettings:
                 exchange="adopt",
                 evaporate="deposited",
                 patience=100,
+                candidates=12,
+                candidates_min_n=50,
+                three_opt=True,
+                lk_depth=5,
             )
         else:
             raise InputError(f"unknown preset {name!r}", field="preset", choices=PRESETS)
@@ -243,8 +304,6 @@ def solve_maco(
     problem.check_feasible()
     rng = np.random.default_rng(seed)
     n, g, m = problem.n, s.groups, s.ants
-    d = problem.lengths
-    finite = problem.finite
     first = problem.first
     if n <= 2:
         order = np.array([first] + [k for k in range(n) if k != first])
@@ -253,17 +312,15 @@ def solve_maco(
             "maco", order, length, np.full(s.iterations, length), 1, 0.0, seed, info=s.to_dict()
         )
 
-    with np.errstate(divide="ignore"):
-        log_eta = np.where(finite, -np.log(np.where(finite, d, 1.0)), -np.inf)
+    colony = _colony(problem, s)
     l_nn = _nn_length(problem)
     tau0 = (1.0 / (n * l_nn)) if s.xi > 0 else 1.0 / l_nn
     tau_floor = tau0 * 1e-100
     n_tau = g if s.pheromone == "per_group" else 1
-    tau_shared = np.full((n, n), tau0)
-    tau_group = np.full((n_tau, n, n), tau0)
+    tau_shared = np.full(colony.shape, tau0)
+    tau_group = np.full((n_tau, *colony.shape), tau0)
     group_of_ant = np.arange(m) // (m // g)
     group_index = group_of_ant if n_tau > 1 else np.zeros(m, dtype=int)
-    search = search_matrix(problem) if s.local_search or s.exchange == "swap" else None
 
     best_order = None
     best_length = np.inf
@@ -277,13 +334,11 @@ def solve_maco(
             tau_build = np.sqrt(tau_group * tau_shared[None])
         else:
             tau_build = tau_shared[None].copy()  # local updates must not touch the pool
-        orders = _construct(
-            rng, tau_build, log_eta, finite, first, group_index, zeta, beta, s, tau0
-        )
+        orders = colony.construct(rng, tau_build, group_index, zeta, beta, tau0)
         lengths = problem.tour_lengths(orders)
 
         if s.local_search:
-            _improve(problem, orders, lengths, group_of_ant, g, s.local_search_ants, search)
+            colony.improve(orders, lengths, g, s.local_search_ants, best_order)
         elite_orders, elite_lengths = _group_bests(orders, lengths, group_of_ant, g)
         if g >= 2 and s.exchange != "none":
             _exchange(problem, rng, s.exchange, elite_orders, elite_lengths)
@@ -304,7 +359,7 @@ def solve_maco(
             dep_lengths = np.full(g, best_length)
         else:
             dep_orders, dep_lengths = elite_orders, elite_lengths
-        increments = _increments(problem, dep_orders, dep_lengths, orders, lengths, group_of_ant, s)
+        increments = colony.increments(dep_orders, dep_lengths, orders, lengths, group_of_ant)
         merged = _merge(increments, s.merge)
         tau_shared = _update(tau_shared, merged, s.rho, s.evaporate, tau_floor)
         if s.pheromone == "per_group":
@@ -336,6 +391,118 @@ def solve_maco(
         seed=seed,
         info=s.to_dict(),
     )
+
+
+def _colony(problem: TourProblem, s: MacoSettings) -> _DenseColony | _CandidateColony:
+    """The path for this problem size (module docstring: the choice of path)."""
+    if s.candidates is not None and problem.n >= s.candidates_min_n:
+        return _CandidateColony(problem, s)
+    return _DenseColony(problem, s)
+
+
+class _DenseColony:
+    """The numpy path: pheromone and heuristic on full (n, n) matrices, all ants vectorised."""
+
+    def __init__(self, problem: TourProblem, s: MacoSettings) -> None:
+        self.problem, self.s = problem, s
+        finite = problem.finite
+        self.finite = finite
+        with np.errstate(divide="ignore"):
+            self.log_eta = np.where(
+                finite, -np.log(np.where(finite, problem.lengths, 1.0)), -np.inf
+            )
+        self.shape = (problem.n, problem.n)
+        self.search = search_matrix(problem) if s.local_search else None
+
+    def construct(self, rng, tau, group_index, zeta, beta, tau0) -> np.ndarray:
+        p = self.problem
+        return _construct(
+            rng, tau, self.log_eta, self.finite, p.first, group_index, zeta, beta, self.s, tau0
+        )
+
+    def improve(self, orders, lengths, g: int, k: int, best) -> None:
+        _improve(self.problem, orders, lengths, None, g, k, self.search)
+
+    def increments(self, dep_orders, dep_lengths, orders, lengths, group_of_ant) -> np.ndarray:
+        return _increments(
+            self.problem, dep_orders, dep_lengths, orders, lengths, group_of_ant, self.s
+        )
+
+
+class _CandidateColony:
+    """The compiled path: candidate lists, pheromone on (n, k) slots, neighbour-list search."""
+
+    def __init__(self, problem: TourProblem, s: MacoSettings) -> None:
+        from swarmplan.tour.neighbour_search import search_scale
+        from swarmplan.tour.neighbours import candidate_lists
+
+        self.problem, self.s = problem, s
+        self.lists = candidate_lists(problem, s.candidates or 2)
+        with np.errstate(divide="ignore"):
+            self.log_eta = -np.log(self.lists.lengths)  # padding: -inf, so η^β = 0
+        self.shape = self.lists.neighbours.shape
+        self._scale = search_scale(problem)
+        self._beta = None
+        self._eta_beta = None
+
+    def construct(self, rng, tau, group_index, zeta, beta, tau0) -> np.ndarray:
+        from swarmplan.tour.candidate_acs import construct
+
+        n, m = self.problem.n, len(group_index)
+        draws = rng.random((n, m))
+        greedy = rng.random((n, m)) if self.s.q0 > 0 else draws
+        if beta != self._beta:
+            self._beta, self._eta_beta = beta, np.exp(beta * self.log_eta)
+        return construct(
+            self.problem.lengths, self.lists, tau, self._eta_beta, group_index,
+            self.problem.first, zeta, self.s.q0, self.s.xi, tau0, draws, greedy,
+        )  # fmt: skip
+
+    def improve(self, orders, lengths, g: int, k: int, best) -> None:
+        from swarmplan.tour.neighbour_search import neighbour_two_opt
+
+        per = len(lengths) // g
+        ranked = np.argsort(lengths.reshape(g, per), axis=1, kind="stable")[:, :k]
+        chosen = (ranked + np.arange(g)[:, None] * per).ravel()
+        improved, _ = neighbour_two_opt(
+            self.problem,
+            orders[chosen],
+            self.lists,
+            three_opt=self.s.three_opt,
+            depth=self.s.lk_depth,
+            reference=best if self.problem.n >= REFERENCE_MIN_N else None,
+            scale=self._scale,
+        )
+        orders[chosen] = improved
+        lengths[chosen] = self.problem.tour_lengths(improved)
+
+    def increments(self, dep_orders, dep_lengths, orders, lengths, group_of_ant) -> np.ndarray:
+        """Δτ_Gd on the candidate slots (Eq. 14), shape (g, n, k); both slots of an edge."""
+        from swarmplan.tour.candidate_acs import edge_slots
+
+        closed = self.problem.closed
+        g = len(dep_lengths)
+        on_best = np.zeros((g, *self.shape), dtype=bool)
+        a, b = _edges(dep_orders, closed)
+        rows = np.repeat(np.arange(g)[:, None], a.shape[1], axis=1)
+        s_ab, s_ba = edge_slots(self.lists, a, b)
+        for u, slot in ((a, s_ab), (b, s_ba)):
+            ok = slot >= 0
+            on_best[rows[ok], u[ok], slot[ok]] = True
+        on_best &= np.isfinite(dep_lengths)[:, None, None]
+        if self.s.deposit == "best":
+            amount = 1.0 / np.where(np.isfinite(dep_lengths), dep_lengths, 1.0)
+            return np.where(on_best, amount[:, None, None], 0.0)
+        delta = np.zeros((g, *self.shape))
+        ok = np.isfinite(lengths)
+        ea, eb = _edges(orders[ok], closed)
+        grp = np.repeat(group_of_ant[ok][:, None], ea.shape[1], axis=1)
+        amount = np.repeat((1.0 / lengths[ok])[:, None], ea.shape[1], axis=1)
+        s_ab, s_ba = edge_slots(self.lists, ea, eb)
+        for u, slot in ((ea, s_ab), (eb, s_ba)):
+            hit = slot >= 0
+            np.add.at(delta, (grp[hit], u[hit], slot[hit]), amount[hit])
+        return np.where(on_best, delta, 0.0)
 
 
 def _construct(
