@@ -2,6 +2,7 @@
 
     .venv/bin/python scripts/bench_order.py                # speed (about a minute)
     .venv/bin/python scripts/bench_order.py --reliability  # tuned preset, 100 seeds per scene
+    .venv/bin/python scripts/bench_order.py --reliability --candidates  # forced candidate path
     .venv/bin/python scripts/bench_order.py --variants     # MACO interpretations, paper scene
     .venv/bin/python scripts/bench_order.py --best-known   # long runs for the harder scenes
     .venv/bin/python scripts/bench_order.py --study        # 1000-run 200-iteration study, g=1,3
@@ -139,10 +140,13 @@ def speed() -> None:
             )
 
 
-def _tuned_run(args: tuple[str, int]) -> tuple[str, int, float, int, int, float]:
-    name, seed = args
+def _tuned_run(args: tuple[str, int, bool]) -> tuple[str, int, float, int, int, float]:
+    name, seed, candidates = args
     p = PROBLEMS[name]
-    r = solve_maco(p, MacoSettings.preset("tuned"), seed=seed)
+    s = MacoSettings.preset("tuned")
+    if candidates:  # the candidate-list path even below the preset's candidates_min_n
+        s = replace(s, candidates_min_n=0)
+    r = solve_maco(p, s, seed=seed)
     return name, seed, r.length, r.best_iteration, r.iterations, r.time_s
 
 
@@ -154,13 +158,14 @@ def _init(names: list[str]) -> None:
         PROBLEMS[name] = load(name)
 
 
-def reliability(runs: int, workers: int) -> None:
+def reliability(runs: int, workers: int, candidates: bool = False) -> None:
     names = ["paper", "pillars24", "forest30"]
     reference = {"paper": solve_exact(load("paper")).length, **BEST_KNOWN_M}
-    jobs = [(name, seed) for name in names for seed in range(runs)]
+    jobs = [(name, seed, candidates) for name in names for seed in range(runs)]
     with ProcessPoolExecutor(workers, initializer=_init, initargs=(names,)) as ex:
         results = list(ex.map(_tuned_run, jobs, chunksize=4))
-    print(f"tuned preset, {runs} seeded runs per scene (at most 200 iterations)")
+    path = "candidate-list path (forced)" if candidates else "the path it picks by size"
+    print(f"tuned preset, {path}, {runs} seeded runs per scene (at most 200 iterations)")
     for name in names:
         rs = [r for r in results if r[0] == name]
         lengths = np.array([r[2] for r in rs])
@@ -269,12 +274,13 @@ def main() -> None:
     ap.add_argument("--variants", action="store_true")
     ap.add_argument("--best-known", action="store_true")
     ap.add_argument("--study", action="store_true")
+    ap.add_argument("--candidates", action="store_true", help="--reliability on candidate lists")
     ap.add_argument("--runs", type=int, default=100)
     ap.add_argument("--iterations", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     args = ap.parse_args()
     if args.reliability:
-        reliability(args.runs, args.workers)
+        reliability(args.runs, args.workers, args.candidates)
     elif args.variants:
         variants(args.runs, args.iterations, args.workers)
     elif args.best_known:
