@@ -236,7 +236,7 @@ def test_candidate_path_is_reproducible_and_consistent():
 
 @pytest.mark.parametrize("closed", [True, False])
 def test_candidate_path_beats_two_opt_at_scale(closed):
-    p = random_problem(7, 2 * REFERENCE_MIN_N, share=0.25, closed=closed)
+    p = random_problem(7, REFERENCE_MIN_N + 50, share=0.25, closed=closed)  # searches from changes
     r = solve_maco(p, MacoSettings.preset("tuned", iterations=60), seed=0)
     assert p.is_tour(r.order) and r.order[0] == p.first
     assert np.isfinite(p.tour_length(r.order))

@@ -248,6 +248,8 @@ def _improve_tour(
     for i in range(size):
         if tour[i] < n and look[tour[i]]:
             count = _push(queue, queued, head, count, tour[i], n, size)
+    open0 = np.zeros((2, 6), dtype=np.int64)
+    g40 = np.zeros(2)
     seg = np.empty(3, dtype=np.int64)
     log = np.empty((3 * max(depth, 1) + 3, 4), dtype=np.int64)
     nlog = np.zeros(1, dtype=np.int64)
@@ -343,6 +345,7 @@ def _improve_tour(
         #    add (t4,t5), remove (t5,t6), add (t6,t1), each partial gain positive -------------
         if three_opt:
             for direction in range(2):
+                open0[direction, 1] = 0
                 t2 = _step(tour, pos, t1, size, direction == 0)
                 if t2 >= n or _fixed(t1, t2, fa, fb):
                     continue
@@ -355,6 +358,10 @@ def _improve_tour(
                     kind = 4
                     m1, m2, m3, m4, m5, m6 = t1, t2, r[2], r[3], r[4], r[5]
                     three_case = r[1]
+                g40[direction] = r[6]  # kept: the chain's first step from (t1, t2)
+                open0[direction, 0], open0[direction, 1] = t2, r[7]
+                open0[direction, 2], open0[direction, 3] = r[8], r[9]
+                open0[direction, 4], open0[direction, 5] = r[10], r[11]
         nlog[0] = 0
         if kind == 1:
             _swap2(tour, pos, m1, m2, m3, m4, size, log, nlog)
@@ -368,16 +375,28 @@ def _improve_tour(
             _swap2(tour, pos, p, c, x, last, size, log, nlog)  # p x … c l … f e
             if straight:
                 _swap2(tour, pos, c, last, f, e, size, log, nlog)  # p x … c f … l e
-        elif depth > 1:  # -- Lin–Kernighan: a chain of 3-opt moves, undone unless it gains
-            for direction in range(2):
-                t2 = _step(tour, pos, t1, size, direction == 0)
-                if t2 >= n or _fixed(t1, t2, fa, fb):
+        elif depth > 1:  # -- Lin–Kernighan: a chain of 3-opt moves, undone
+            for direction in range(2):  # unless it gains; its first step is the 3-opt above
+                if open0[direction, 1] == 0:
                     continue
-                g0 = _dist(d, t1, t2, n, big)
+                t2 = open0[direction, 0]
+                g4, case, u3, u4 = (
+                    g40[direction],
+                    open0[direction, 1],
+                    open0[direction, 2],
+                    open0[direction, 3],
+                )
+                u5, u6 = open0[direction, 4], open0[direction, 5]
                 ntabu = 0
-                for _level in range(depth):
+                for _level in range(1, depth):
+                    _make3(tour, pos, size, case, t1, t2, u3, u4, u5, u6, log, nlog)
+                    if ntabu + 2 <= tabu.shape[0]:
+                        tabu[ntabu, 0], tabu[ntabu, 1] = t2, u3
+                        tabu[ntabu + 1, 0], tabu[ntabu + 1, 1] = u4, u5
+                        ntabu += 2
+                    t2 = u6
                     r = _best3(
-                        d, tour, pos, nbr, cnt, lens, n, fa, fb, big, t1, t2, g0, tabu, ntabu
+                        d, tour, pos, nbr, cnt, lens, n, fa, fb, big, t1, t2, g4, tabu, ntabu
                     )
                     if r[1] > 0 and r[0] > eps:
                         _make3(tour, pos, size, r[1], t1, t2, r[2], r[3], r[4], r[5], log, nlog)
@@ -386,13 +405,7 @@ def _improve_tour(
                         break
                     if r[7] == 0:
                         break
-                    _make3(tour, pos, size, r[7], t1, t2, r[8], r[9], r[10], r[11], log, nlog)
-                    if ntabu + 2 <= tabu.shape[0]:
-                        tabu[ntabu, 0], tabu[ntabu, 1] = t2, r[8]
-                        tabu[ntabu + 1, 0], tabu[ntabu + 1, 1] = r[9], r[10]
-                        ntabu += 2
-                    g0 = r[6]
-                    t2 = r[11]
+                    g4, case, u3, u4, u5, u6 = r[6], r[7], r[8], r[9], r[10], r[11]
                 if kind == 5:
                     break
                 _undo(tour, pos, size, log, nlog, 0)
