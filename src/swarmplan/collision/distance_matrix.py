@@ -10,8 +10,9 @@ target and the obstacle.
 Scale: a broad phase (:mod:`swarmplan.collision.broad_phase`) rules most (segment, obstacle)
 pairs out with vectorised lower bounds, and only the rest go to coal, in one batched loop
 (:func:`~swarmplan.collision.segments.segment_obstacle_distances`). Measured with
-``scripts/bench_scale.py``: 1000 targets (499 500 segments) against 2 / 7 cylinders in
-0.34 / 1.2 s, against ~27 / 33 s for one coal query per segment.
+``scripts/bench_scale.py`` (2 shared cores): 1000 targets (499 500 segments) against the
+paper's 2 cylinders in 0.33–0.43 s and against 7 pillars in 1.2–1.3 s, where one coal query per
+segment (the previous loop, timed on a sample in the same run) takes ~25 s and ~34 s.
 """
 
 from __future__ import annotations

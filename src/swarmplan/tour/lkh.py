@@ -30,8 +30,10 @@ wraps it with care, because elkai passes a matrix to a C library that is easy to
   Python (seconds at 1000 targets); this module writes the TSPLIB text itself and calls the
   same entry point, ``elkai._elkai.solve_problem``, with ``SEED`` and ``MAX_TRIALS``.
 
-Measured (scripts/bench_scale.py, 2 shared cores): 150 targets ≈ 1 s with 10 runs, 1000
-targets ≈ 15 s with 1 run (the first run's subgradient ascent dominates) and ≈ 60 s with 10.
+Measured (2 shared cores): on the generated arm scenes of ``scripts/bench_scale.py``, 150
+targets take 0.25–1.3 s with 10 runs and 1000 targets 5.5–7 s with 1 run; on 1000 uniform
+random points 15 s with 1 run and 61 s with 10 (the first run's subgradient ascent dominates,
+and further runs rarely improve at that size).
 
 elkai ships LKH, which its author releases for non-commercial use only (see elkai's LICENSE);
 it is an optional extra: ``pip install 'swarmplan[lkh]'``.
@@ -234,7 +236,7 @@ def reference_length(problem: TourProblem, *, runs: int = 10, seed: int = 0) -> 
 
     ``None`` when elkai is not installed or LKH finds no collision-free tour (a reference is
     extra information: it never fails the caller). Costs as much as :func:`solve_lkh`
-    (about a second at 150 targets; at 1000 pass ``runs=1``, ≈ 15 s).
+    (about a second at 150 targets; at 1000 pass ``runs=1``: 5–15 s).
     """
     if not lkh_available():
         return None

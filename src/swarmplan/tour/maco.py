@@ -26,7 +26,8 @@ start at the problem's first target. ``groups = 1`` is plain ACS.
 The ``tuned`` preset takes the candidate path from 50 targets on (k = 12, 3-opt, chains of up
 to 5): below that the numpy path is fast (0.2–0.6 s) and needs no compiler start-up (importing
 numba and loading its cached kernels costs ≈ 0.4 s per process); above it the numpy local
-search grows as n³ (150 targets: 18 s where the candidate path takes 0.1–0.7 s). Measured with
+search grows as n³ (150 targets: 18 s where the candidate path takes 0.4–1 s; 1000 targets:
+4–9 s, 0.14–0.20 % above LKH-3's tour). Measured with
 ``scripts/bench_scale.py`` and ``scripts/bench_order.py --reliability [--candidates]``. Blocked
 pairs stay exact on both paths: they are never candidates, have η = 0, and a tour that uses one
 has length ``inf`` and is never returned (:class:`InfeasibleError` when no ant finds another).
@@ -219,7 +220,7 @@ class MacoSettings:
         lists of 12 and 2-opt + Or-opt + 3-opt with Lin–Kernighan chains of up to 5 moves,
         below on the numpy path with 2-opt + Or-opt. Measured on the paper scene and two
         harder ones (docs/ordering.md): every run of 100 reached the best known tour, within
-        50 iterations; on 150–1000 generated targets within 0.2–0.3 % of LKH-3
+        50 iterations; on 150–1000 generated targets within 0.21 % of LKH-3
         (``scripts/bench_scale.py``).
 
         Overrides that are ``None`` keep the preset's value (use :func:`dataclasses.replace` to
