@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -280,7 +281,7 @@ def test_proven_clearance_bound_holds_at_any_density(robot):
         W = np.array([[-0.6, 0.3, 0, 0, 0], [-0.3, 0.0, 0, 0, 0], [-0.12, 0.0, 0.2, 0, 0]])
         m = checker.motion_clear(W)
         assert m.clear and m.clearance_bound >= margin
-        dense = np.vstack([np.linspace(a, b, 4001) for a, b in zip(W[:-1], W[1:], strict=True)])
+        dense = np.vstack([np.linspace(a, b, 4001) for a, b in itertools.pairwise(W)])
         d = checker.check_batch(dense).min_distance
         assert d.min() >= m.clearance_bound - 1e-12
 
