@@ -265,10 +265,9 @@ def test_first_collision_names_the_segment(robot):
     assert clear.clear and clear.first_collision is None
     ends = checker.check_batch(W[:2]).min_distance
     assert clear.min_clearance <= ends.min() + 1e-12
-    # The proven bound (interval bounds, bisected where weak) is at least the old one,
-    # min_clearance - step / 2, at most the samples' minimum, and keeps link_margin.
-    assert clear.min_clearance - 0.001 <= clear.clearance_bound <= clear.min_clearance
-    assert clear.clearance_bound >= checker.link_margin
+    # The proven bound (interval bounds on lower bounds or exact clearances, bisected where
+    # weak) keeps link_margin and is at most the samples' (exact) minimum.
+    assert checker.link_margin <= clear.clearance_bound <= clear.min_clearance
 
 
 def test_proven_clearance_bound_holds_at_any_density(robot):

@@ -235,17 +235,51 @@ def test_pair_bounds_are_lower_bounds_and_the_minimum_is_exact(source, tmp_path)
     for i, q in enumerate(Q):
         pin.computeDistances(model, data, dm, dd, q)
         pair_distance[i] = [r.min_distance for r in dd.distanceResults]
-        for g in range(checker.n_robot_geoms):
-            local = dm.geometryObjects[g].geometry.clone()
-            local.computeLocalAABB()
-            centre = dd.oMg[g].act(np.asarray(local.aabb_center))
-            assert np.linalg.norm(centre - C[i, g]) < 1e-12
+        for s, (joint, centre) in enumerate(zip(bounds._joint, bounds._centre, strict=True)):
+            assert np.linalg.norm(data.oMi[int(joint)].act(centre) - C[i, s]) < 1e-12
     separated = pair_distance > 0  # coal's penetration depths are not exact
     assert np.all(lower[separated] <= pair_distance[separated] + 1e-9)
     assert np.mean(lower > 0) > 0.3  # the bounds are informative, not all -inf
     got = checker.check_batch(Q).min_distance
     ref = pair_distance.min(axis=1)
     assert np.all(np.abs(got - ref) <= np.where(ref > 0, 2e-9, 2e-6))
+
+
+def _surface_points(geometry, rng, n=400):
+    """Points on (or inside) a coal primitive or convex, in its own frame (independent sampling)."""
+    if isinstance(geometry, coal.Sphere):
+        v = rng.normal(size=(n, 3))
+        return geometry.radius * v / np.linalg.norm(v, axis=1, keepdims=True)
+    if isinstance(geometry, coal.Cylinder):
+        a = rng.uniform(0, 2 * np.pi, n)
+        z = rng.uniform(-geometry.halfLength, geometry.halfLength, n)
+        rim = np.column_stack([np.cos(a), np.sin(a), np.zeros(n)]) * geometry.radius
+        return rim + np.column_stack([np.zeros(n), np.zeros(n), z])
+    if isinstance(geometry, coal.Box):
+        return rng.uniform(-1, 1, (n, 3)) * np.asarray(geometry.halfSide)
+    points = np.asarray(geometry.points()).reshape(-1, 3)
+    w = rng.dirichlet(np.ones(4), n)  # convex combinations of random vertex quadruples
+    return np.einsum("nk,nkj->nj", w, points[rng.integers(0, len(points), (n, 4))])
+
+
+@pytest.mark.parametrize("source", ["ur5", "panda", "table1"])
+def test_sphere_covers_contain_their_geometry(source):
+    from swarmplan.collision.bounds import sphere_cover
+
+    robot = (
+        Robot.from_urdf(ROBOTS / "table1_arm.urdf", ee_frame="tool")
+        if source == "table1"
+        else Robot.load(source)
+    )
+    checker = ArmChecker(robot, [], 0.0)
+    rng = np.random.default_rng(5)
+    for g in list(checker.geometry_model.geometryObjects)[: checker.n_robot_geoms]:
+        cover = sphere_cover(g)
+        X = np.array([g.placement.act(x) for x in _surface_points(g.geometry, rng)])
+        inside = np.zeros(len(X), dtype=bool)
+        for centre, radius in cover:
+            inside |= np.linalg.norm(X - centre, axis=1) <= radius + 1e-12
+        assert inside.all(), (g.name, type(g.geometry).__name__)
 
 
 @pytest.mark.parametrize("name", ["paper.toml", "ur5_cell.toml", "panda_shelf.toml"])

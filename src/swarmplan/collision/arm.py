@@ -47,7 +47,12 @@ import numpy as np
 import pinocchio as pin
 
 from swarmplan.collision.bounds import PairBounds, lever_arms
-from swarmplan.collision.motion import MotionCheck, motion_clear, motion_step
+from swarmplan.collision.motion import (
+    MotionCheck,
+    motion_clear,
+    motion_clear_fast,
+    motion_step,
+)
 from swarmplan.collision.obstacles import CoalObstacle
 
 PARALLEL_MIN_BATCH = 4096
@@ -178,6 +183,12 @@ class ArmChecker:
         self._pool = pin.GeometryPool(model, gm, self.n_threads)
         for gd in self._pool.getGeometryDatas():
             self._set_margins(gd)
+        # The same pairs with the obstacle margin inflated by half a motion sampling step: a
+        # sample clear of it proves link_margin along half a step of travel either side.
+        self.inflated_margin = self.link_margin + 0.5 * motion_step(self.link_margin)
+        self._inflated_pool = pin.GeometryPool(model, gm, self.n_threads)
+        for gd in self._inflated_pool.getGeometryDatas():
+            self._set_margins(gd, self.inflated_margin)
         # A second model with only the link–obstacle pairs, for clearances.
         dm = gm.copy()
         dm.removeAllCollisionPairs()
@@ -209,9 +220,10 @@ class ArmChecker:
         self._set_margins(gd)
         return gd
 
-    def _set_margins(self, gd: pin.GeometryData) -> None:
+    def _set_margins(self, gd: pin.GeometryData, obstacle_margin: float | None = None) -> None:
+        link_margin = self.link_margin if obstacle_margin is None else obstacle_margin
         for k, is_obstacle in enumerate(self._is_obstacle_pair):
-            margin = self.link_margin if is_obstacle else self.self_margin
+            margin = link_margin if is_obstacle else self.self_margin
             gd.collisionRequests[k].security_margin = margin
 
     @property
@@ -259,6 +271,38 @@ class ArmChecker:
                 False, distance, self._names[pair.first], self._names[pair.second], True
             )
         return ConfigCheck(not hits, distance, link, other, False)
+
+    def clearance_bounds(self, Q: np.ndarray) -> np.ndarray:
+        """Lower bounds of the link–obstacle clearances of many configurations [m].
+
+        Vectorised (:class:`~swarmplan.collision.bounds.PairBounds`, no GJK); ``inf`` without
+        obstacles. Only valid where the configuration is not penetrating an obstacle (a
+        clearance the bound puts at or below 0 must be computed).
+        """
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        if not self.obstacles:
+            return np.full(len(Q), np.inf)
+        if self._bounds is None:
+            return np.full(len(Q), -np.inf)
+        out = np.empty(len(Q))
+        for start in range(0, len(Q), BOUND_CHUNK):
+            out[start : start + BOUND_CHUNK] = self._bounds.clearance(
+                Q[start : start + BOUND_CHUNK]
+            )
+        return out
+
+    def clear_inflated(self, Q: np.ndarray) -> np.ndarray:
+        """Booleans of many configurations with the obstacle margin :attr:`inflated_margin`.
+
+        ``link_margin`` plus half the motion sampling step: no distances, just coal's
+        collision tests (see :func:`~swarmplan.collision.motion.motion_clear_fast`).
+        """
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        threads = self.n_threads if len(Q) >= PARALLEL_MIN_BATCH else 1
+        hit = pin.computeCollisionsInParallel(
+            threads, self._inflated_pool, np.asfortranarray(Q.T), True, False
+        )
+        return ~np.asarray(hit, dtype=bool).reshape(len(Q))
 
     def check_batch(self, Q: np.ndarray, distances: bool = True) -> ConfigsCheck:
         """Check many configurations at once.
@@ -331,3 +375,10 @@ class ArmChecker:
     def motion_clear(self, waypoints: np.ndarray) -> MotionCheck:
         """Check a joint-space polyline; see :func:`swarmplan.collision.motion.motion_clear`."""
         return motion_clear(self, waypoints)
+
+    def motion_is_clear(self, waypoints: np.ndarray) -> tuple[bool, int]:
+        """Whether a polyline is proven clear, and its first failing segment (-1 if none).
+
+        See :func:`swarmplan.collision.motion.motion_clear_fast`.
+        """
+        return motion_clear_fast(self, waypoints)

@@ -114,23 +114,133 @@ def _signed_distance_function(geometry):
     return sdf
 
 
+def _slabs(length: float, width: float) -> np.ndarray:
+    """Centres, along an axis of ``length`` centred on 0, of slabs about ``width`` long."""
+    m = max(1, int(np.ceil(length / max(width, 1e-9))))
+    return (np.arange(m) + 0.5) * (length / m) - 0.5 * length
+
+
+def _hull_slab_spheres(points: np.ndarray) -> list[tuple[np.ndarray, float]]:
+    """Spheres covering the convex hull of ``points``, one per slab along its longest extent.
+
+    A slab of the hull is the convex hull of the hull's points inside it and the points where
+    the hull's edges cross the slab's two planes; the sphere around those points (centred on
+    their bounding box) contains it.
+    """
+    from scipy.spatial import ConvexHull
+
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    extent = hi - lo
+    axis = int(np.argmax(extent))
+    width = max(float(np.sort(extent)[-2]), 1e-3)
+    try:
+        simplices = ConvexHull(points).simplices
+    except Exception:  # flat or degenerate: one sphere around the points
+        centre = 0.5 * (lo + hi)
+        return [(centre, float(np.max(np.linalg.norm(points - centre, axis=1))))]
+    edges = np.unique(
+        np.sort(
+            np.concatenate([simplices[:, [0, 1]], simplices[:, [1, 2]], simplices[:, [0, 2]]]),
+            axis=1,
+        ),
+        axis=0,
+    )
+    a, b = points[edges[:, 0]], points[edges[:, 1]]
+    m = max(1, int(np.ceil(extent[axis] / width)))
+    planes = lo[axis] + extent[axis] * np.arange(m + 1) / m
+    out = []
+    for k in range(m):
+        z0, z1 = planes[k], planes[k + 1]
+        inside = points[(points[:, axis] >= z0 - 1e-12) & (points[:, axis] <= z1 + 1e-12)]
+        crossings = [inside]
+        for z in (z0, z1):
+            da, db = a[:, axis] - z, b[:, axis] - z
+            cross = da * db < 0
+            f = (da[cross] / (da[cross] - db[cross]))[:, None]
+            crossings.append(a[cross] + f * (b[cross] - a[cross]))
+        P = np.vstack(crossings)
+        if not len(P):
+            continue
+        centre = 0.5 * (P.min(axis=0) + P.max(axis=0))
+        out.append((centre, float(np.max(np.linalg.norm(P - centre, axis=1)))))
+    return out
+
+
+def sphere_cover(geometry_object: pin.GeometryObject) -> list[tuple[np.ndarray, float]]:
+    """Spheres whose union contains a geometry: centres in the parent joint's frame, radii [m].
+
+    Tighter than the :func:`bounding_sphere` for long shapes. Cylinders and capsules are cut
+    along their axis into pieces about as long as their radius, boxes into near-cubes along
+    their longest edge, convex hulls (and meshes, by the hull of their vertices) into slabs
+    along their longest extent; a sphere stays a sphere. Anything else gets its bounding sphere.
+    """
+    g = geometry_object.geometry
+    local: list[tuple[np.ndarray, float]]
+    if isinstance(g, coal.Sphere):
+        local = [(np.zeros(3), float(g.radius))]
+    elif isinstance(g, coal.Cylinder):
+        r, h = float(g.radius), float(g.halfLength)
+        z = _slabs(2 * h, r)
+        piece = 2 * h / len(z)
+        local = [(np.array([0.0, 0.0, zk]), float(np.hypot(r, 0.5 * piece))) for zk in z]
+    elif isinstance(g, coal.Capsule):
+        r, h = float(g.radius), float(g.halfLength)
+        z = _slabs(2 * h, 0.5 * r) if h > 0 else np.zeros(1)
+        piece = 2 * h / len(z)
+        local = [(np.array([0.0, 0.0, zk]), 0.5 * piece + r) for zk in z]
+    elif isinstance(g, coal.Box):
+        half = np.asarray(g.halfSide, dtype=float).copy()
+        axis = int(np.argmax(half))
+        others = np.delete(half, axis)
+        z = _slabs(2 * half[axis], 2 * others.max())
+        piece = 2 * half[axis] / len(z)
+        radius = float(np.sqrt((0.5 * piece) ** 2 + float(others @ others)))
+        local = []
+        for zk in z:
+            c = np.zeros(3)
+            c[axis] = zk
+            local.append((c, radius))
+    elif isinstance(g, (coal.ConvexBase, coal.BVHModelBase)):
+        points = _convex_points(g)
+        local = _hull_slab_spheres(points) if points is not None else []
+        if not local:
+            return [bounding_sphere(geometry_object)]
+    else:
+        return [bounding_sphere(geometry_object)]
+    placement = geometry_object.placement
+    return [(np.asarray(placement.act(c), dtype=float), r) for c, r in local]
+
+
+def _convex_points(g) -> np.ndarray | None:
+    """The vertices of a coal convex or mesh, shape (n, 3), or ``None``."""
+    try:
+        if isinstance(g, coal.ConvexBase):
+            return np.asarray(g.points(), dtype=float).reshape(-1, 3)
+        return np.asarray(g.vertices(), dtype=float).reshape(-1, 3)
+    except Exception:  # an API without vertex access: fall back to the bounding sphere
+        return None
+
+
 class PairBounds:
     """Lower bounds on every link–obstacle distance of many configurations, vectorised.
 
-    Each link geometry lies inside its :func:`bounding_sphere` (centre ``c``, radius ``r``), so
-    its signed distance to a convex obstacle is at least ``sd(c) − r`` (separated: the triangle
-    inequality; penetrating: the geometry's penetration depth is at most the sphere's,
-    ``r − sd(c)``). ``sd`` is exact for boxes, cylinders and spheres and the distance to a
-    bounding sphere for other obstacles. Sphere centres come from the robot's batched joint
-    frames (:meth:`~swarmplan.robot.Robot.joint_frames`).
+    Each link geometry lies inside the union of its :func:`sphere_cover` (centres ``c_s``,
+    radii ``r_s``), so its signed distance to a convex obstacle is at least
+    ``min_s sd(c_s) − r_s`` (separated: the triangle inequality; penetrating: the geometry's
+    penetration depth is at most that of the sphere it is in). ``sd`` is exact for boxes,
+    cylinders and spheres and the distance to a bounding sphere for other obstacles. Sphere
+    centres come from the robot's batched joint frames
+    (:meth:`~swarmplan.robot.Robot.joint_frames`).
     """
 
     def __init__(self, robot, objects, obstacles, pairs) -> None:
         self._robot = robot
-        spheres = [bounding_sphere(g) for g in objects]
-        self._joint = np.array([g.parentJoint for g in objects])
-        self._centre = np.array([c for c, _ in spheres])
-        self._radius = np.array([r for _, r in spheres])
+        covers = [sphere_cover(g) for g in objects]
+        self._owner = np.concatenate([np.full(len(c), k) for k, c in enumerate(covers)])
+        self._starts = np.concatenate([[0], np.cumsum([len(c) for c in covers])[:-1]])
+        self._joint = np.array([objects[k].parentJoint for k in self._owner])
+        self._centre = np.array([c for cover in covers for c, _ in cover])
+        self._radius = np.array([r for cover in covers for _, r in cover])
         self._obstacles = [
             (
                 o.placement.rotation.copy(),
@@ -155,7 +265,7 @@ class PairBounds:
         pin.forwardKinematics(model, data, q)
         expected = [
             data.oMi[int(j)].act(c) for j, c in zip(bounds._joint, bounds._centre, strict=True)
-        ]
+        ]  # every sphere of every cover
         if not np.allclose(bounds.centres(q[None])[0], expected, rtol=0, atol=1e-9):
             return None
         return bounds
@@ -170,12 +280,17 @@ class PairBounds:
     def lower(self, Q: np.ndarray) -> np.ndarray:
         """Lower bound of each distance pair's signed distance, shape (N, pairs) [m]."""
         C = self.centres(Q)
-        per_obstacle = np.stack(
+        per_sphere = np.stack(
             [sdf((C - tp) @ Rp) for Rp, tp, sdf in self._obstacles], axis=-1
-        )  # (N, links, obstacles)
-        per_obstacle -= self._radius[None, :, None] + BOUND_SLACK
+        )  # (N, spheres, obstacles)
+        per_sphere -= self._radius[None, :, None] + BOUND_SLACK
+        per_link = np.minimum.reduceat(per_sphere, self._starts, axis=1)
         links, obstacles = self._pairs
-        return per_obstacle[:, links, obstacles]
+        return per_link[:, links, obstacles]
+
+    def clearance(self, Q: np.ndarray) -> np.ndarray:
+        """Lower bound of each configuration's link–obstacle clearance, shape (N,) [m]."""
+        return self.lower(Q).min(axis=1)
 
 
 def ee_lever_arms(robot) -> np.ndarray:

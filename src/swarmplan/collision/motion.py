@@ -19,6 +19,14 @@ and every interval's bound reaches ``link_margin``: the clearance is then at lea
 density finds no point closer (:attr:`MotionCheck.clearance_bound` is that proven minimum).
 A motion whose bound cannot be proven within the bisections is reported as not clear.
 
+**Without distances.** A sample clear of the obstacles by ``link_margin + step / 2`` (coal's
+collision test with that security margin, :meth:`~swarmplan.collision.arm.ArmChecker.
+clear_inflated`) keeps ``link_margin`` over the half step of travel on either side of it; so a
+polyline whose samples, at most ``step`` of travel apart, are all clear of the inflated margin
+is proven clear with no distance computed (:func:`motion_clear_fast`, for the many checks of
+candidate motions; it falls back to :func:`motion_clear` where the inflated test fails, which is
+only near the obstacles).
+
 **Self-collision.** The arm checker gives its self pairs a margin of ``step``
 (:class:`~swarmplan.collision.arm.ArmChecker`), and samples are at most ``step`` of travel
 apart. Two points of the arm move at most ``step`` relative to each other from the nearer
@@ -149,6 +157,13 @@ def _collision(checker, q: np.ndarray, segment: int, t: float, proven: bool) -> 
 def motion_clear(checker, waypoints: np.ndarray) -> MotionCheck:
     """Check the whole arm along a joint-space polyline (straight lines between waypoints).
 
+    Work is spent where it decides: every sample is checked with coal's booleans (a collision
+    ends the check), every sample gets the vectorised lower bound of its clearance
+    (:meth:`~swarmplan.collision.arm.ArmChecker.clearance_bounds`, no GJK), and only the samples
+    at the ends of intervals whose bound does not reach ``link_margin`` are measured exactly
+    (and, if that is still not enough, the intervals are bisected). Lower bounds in place of
+    clearances keep every interval bound valid; the reported minimum is made exact.
+
     Args:
         checker: An :class:`~swarmplan.collision.arm.ArmChecker`.
         waypoints: Configurations, shape (M, nq) [rad or m].
@@ -164,46 +179,117 @@ def motion_clear(checker, waypoints: np.ndarray) -> MotionCheck:
     margin = checker.link_margin
     step = motion_step(margin)
     Q, seg, t = motion_samples(W, checker.lever_arms, step)
-    result = checker.check_batch(Q)
-    samples = len(Q)
-    min_clearance = float(np.min(result.min_distance))
-    bad = np.flatnonzero(~result.clear)
+    clear = checker.check_batch(Q, distances=False).clear
+    bad = np.flatnonzero(~clear)
     if bad.size:
         i = int(bad[0])
         first = _collision(checker, Q[i], int(seg[i]), float(t[i]), True)
-        return MotionCheck(False, min_clearance, -np.inf, first, samples, step)
-    if len(Q) == 1 or not checker.obstacles:
-        return MotionCheck(True, min_clearance, min_clearance, None, samples, step)
+        c = checker.check_batch(Q[i][None]).min_distance
+        return MotionCheck(False, float(c[0]), -np.inf, first, len(Q), step)
+    if not checker.obstacles:
+        return MotionCheck(True, np.inf, np.inf, None, len(Q), step)
+    samples = _Samples(checker, W, Q, seg, t)
+    samples.measure(np.flatnonzero(samples.c <= margin + BOUND_TOLERANCE))
+    lo, hi = np.arange(len(Q) - 1), np.arange(1, len(Q))
     travel = segment_travel(W, checker.lever_arms)
-    # Intervals between consecutive samples lie in one segment: (segment, t_a, t_b, c_a, c_b).
-    s_iv, ta, tb = seg[1:], np.where(seg[1:] == seg[:-1], t[:-1], 0.0), t[1:]
-    ca, cb = result.min_distance[:-1], result.min_distance[1:]
-    proven = np.inf
-    for _ in range(MAX_BISECTIONS + 1):
-        bound = interval_bounds(ca, cb, travel[s_iv] * (tb - ta))
+    for _ in range(2 * MAX_BISECTIONS + 2):
+        bound = samples.bounds(lo, hi, travel)
         weak = bound < margin - BOUND_TOLERANCE
-        proven = min(proven, float(bound[~weak].min(initial=np.inf)))
         if not weak.any():
-            return MotionCheck(True, min_clearance, proven, None, samples, step)
-        s_iv, ta, tb, ca, cb = s_iv[weak], ta[weak], tb[weak], ca[weak], cb[weak]
-        tm = 0.5 * (ta + tb)
-        Qm = W[s_iv] + tm[:, None] * (W[s_iv + 1] - W[s_iv])
-        mid = checker.check_batch(Qm)
-        samples += len(Qm)
-        min_clearance = min(min_clearance, float(np.min(mid.min_distance)))
-        hit = np.flatnonzero(~mid.clear)
+            proven = float(bound.min()) if len(bound) else float(samples.c.min())
+            return MotionCheck(True, samples.exact_min(), proven, None, samples.count, step)
+        ends = np.unique(np.concatenate([lo[weak], hi[weak]]))
+        ends = ends[~samples.exact[ends]]
+        if ends.size:  # measure the ends first: the bound may have been what was weak
+            samples.measure(ends)
+            continue
+        hit, mids = samples.bisect(lo[weak], hi[weak])
+        if hit is not None:
+            q, segment, t_hit = hit
+            first = _collision(checker, q, segment, t_hit, True)
+            return MotionCheck(False, samples.exact_min(), -np.inf, first, samples.count, step)
+        keep = ~weak
+        lo = np.concatenate([lo[keep], lo[weak], mids])
+        hi = np.concatenate([hi[keep], mids, hi[weak]])
+    bound = samples.bounds(lo, hi, travel)
+    k = int(np.argmin(bound))
+    q = samples.Q[lo[k]]
+    first = _collision(checker, q, int(samples.seg[hi[k]]), float(samples.t[lo[k]]), False)
+    return MotionCheck(False, samples.exact_min(), float(bound.min()), first, samples.count, step)
+
+
+class _Samples:
+    """The samples of one motion check: configurations, where they are, what is known of them."""
+
+    def __init__(self, checker, W, Q, seg, t) -> None:
+        self.checker, self.W = checker, W
+        self.Q, self.seg, self.t = Q, seg, t
+        self.c = checker.clearance_bounds(Q)  # lower bounds until measured
+        self.exact = np.zeros(len(Q), dtype=bool)
+
+    @property
+    def count(self) -> int:
+        return len(self.Q)
+
+    def measure(self, idx: np.ndarray) -> None:
+        """Replace the lower bounds of samples ``idx`` by their exact clearances."""
+        if idx.size:
+            self.c[idx] = self.checker.check_batch(self.Q[idx]).min_distance
+            self.exact[idx] = True
+
+    def span(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """Parameter length of intervals (lo, hi) on ``hi``'s segment.
+
+        (``lo`` may be the last sample of the previous segment.)
+        """
+        return self.t[hi] - np.where(self.seg[lo] == self.seg[hi], self.t[lo], 0.0)
+
+    def bounds(self, lo: np.ndarray, hi: np.ndarray, travel: np.ndarray) -> np.ndarray:
+        return interval_bounds(self.c[lo], self.c[hi], travel[self.seg[hi]] * self.span(lo, hi))
+
+    def bisect(self, lo: np.ndarray, hi: np.ndarray):
+        """Add the midpoints of intervals (lo, hi), measured; the first collision, if any."""
+        s = self.seg[hi]
+        tm = self.t[hi] - 0.5 * self.span(lo, hi)
+        Qm = self.W[s] + tm[:, None] * (self.W[s + 1] - self.W[s])
+        check = self.checker.check_batch(Qm)
+        hit = np.flatnonzero(~check.clear)
         if hit.size:
-            order = np.lexsort((tm[hit], s_iv[hit]))  # the first along the motion
-            i = int(hit[order[0]])
-            first = _collision(checker, Qm[i], int(s_iv[i]), float(tm[i]), True)
-            return MotionCheck(False, min_clearance, -np.inf, first, samples, step)
-        cm = mid.min_distance
-        s_iv = np.concatenate([s_iv, s_iv])
-        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
-        ca, cb = np.concatenate([ca, cm]), np.concatenate([cm, cb])
-    bound = interval_bounds(ca, cb, travel[s_iv] * (tb - ta))
-    order = np.lexsort((ta, s_iv))
-    i = int(order[0])
-    q = W[s_iv[i]] + ta[i] * (W[s_iv[i] + 1] - W[s_iv[i]])
-    first = _collision(checker, q, int(s_iv[i]), float(ta[i]), False)
-    return MotionCheck(False, min_clearance, float(bound.min()), first, samples, step)
+            i = int(hit[np.lexsort((tm[hit], s[hit]))[0]])
+            return (Qm[i], int(s[i]), float(tm[i])), None
+        base = len(self.Q)
+        self.Q = np.vstack([self.Q, Qm])
+        self.seg, self.t = np.concatenate([self.seg, s]), np.concatenate([self.t, tm])
+        self.c = np.concatenate([self.c, check.min_distance])
+        self.exact = np.concatenate([self.exact, np.ones(len(Qm), dtype=bool)])
+        return None, base + np.arange(len(Qm))
+
+    def exact_min(self) -> float:
+        """The smallest clearance over the samples, measured exactly where it could be lower."""
+        if not self.exact.any():
+            self.measure(np.array([int(np.argmin(self.c))]))
+        while True:
+            m = float(self.c[self.exact].min())
+            below = np.flatnonzero(~self.exact & (self.c < m))
+            if not below.size:
+                return m
+            self.measure(below)
+
+
+def motion_clear_fast(checker, waypoints: np.ndarray) -> tuple[bool, int]:
+    """Whether a polyline is proven clear, and the first segment that is not (-1 if none).
+
+    First the inflated-margin booleans of every sample (see the module docstring): all clear
+    proves the motion clear. Otherwise the exact check (:func:`motion_clear`) decides, so a motion
+    that only comes close is not rejected.
+
+    Args:
+        checker: An :class:`~swarmplan.collision.arm.ArmChecker`.
+        waypoints: Configurations, shape (M, nq) [rad or m].
+    """
+    W = np.atleast_2d(np.asarray(waypoints, dtype=float))
+    Q, _, _ = motion_samples(W, checker.lever_arms, motion_step(checker.link_margin))
+    if checker.clear_inflated(Q).all():
+        return True, -1
+    check = motion_clear(checker, W)
+    return check.clear, -1 if check.first_collision is None else check.first_collision.segment

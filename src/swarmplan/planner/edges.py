@@ -147,9 +147,12 @@ class EdgeBook:
         return self.ctx.checker.check_batch(Q, False).clear
 
     def path_clear(self, W: np.ndarray) -> tuple[bool, int, float]:
-        """Proven whole-arm check of a polyline: clear, first failing segment, clearance bound."""
-        m = self.ctx.checker.motion_clear(W)
-        return m.clear, (m.first_collision.segment if m.first_collision else -1), m.clearance_bound
+        """Proven whole-arm check of a polyline: clear, first failing segment, clearance bound.
+
+        The bound is ``link_margin`` (what is proven; the final motions are measured).
+        """
+        clear, segment = self.ctx.checker.motion_is_clear(W)
+        return clear, segment, self.ctx.link_margin
 
     # -- judging ------------------------------------------------------------------------------
     def judge(self, i: int, j: int) -> Edge:
@@ -238,23 +241,20 @@ class EdgeBook:
             robot.lower,
             robot.upper,
             checker.is_clear,
-            motion_valid=lambda W: checker.motion_clear(W).clear,
+            motion_valid=lambda W: checker.motion_is_clear(W)[0],
             seed=seed,
             settings=self.free_settings,
         )
         if path is None:
             return None
-        W = np.array(path.waypoints)
-        check = checker.motion_clear(W)
-        if not check.clear:  # plan_free_motion already required it; never trust silently
-            return None
+        W = np.array(path.waypoints)  # plan_free_motion proved it with motion_valid
         return FreeMotion(
             a,
             b,
             W,
             ee_path_length(robot, self.ee_levers, W),
             float(np.abs(np.diff(W, axis=0)).sum()),
-            check.clearance_bound,
+            ctx.link_margin,
         )
 
     def line_motion(self, i: int, j: int, a: int, b: int) -> LineMotion | None:
