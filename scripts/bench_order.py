@@ -33,8 +33,8 @@ from swarmplan.tour import MacoSettings, TourProblem, solve_exact, solve_maco, s
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "scenes"
 BEST_KNOWN_M = {  # best of many long runs (scripts/bench_order.py --best-known)
-    "pillars24": 2.8894793363929925,
-    "forest30": 3.242890118626258,
+    "pillars24": 2.8309229594098837,
+    "forest30": 2.911932240396004,
 }
 
 

@@ -293,3 +293,31 @@ def test_paper_motion_through_table2(paper_scene):
     assert m.samples > 1000 and m.step == pytest.approx(0.0025)
     # The paper never checks its links: with 10 mm links its own answers reach the cylinders.
     assert not m.clear and m.first_collision.obstacle in ("cylinder A", "cylinder B")
+
+
+def test_coarse_to_fine_check_is_sound_and_complete(robot):
+    """``motion_is_clear`` (inflated booleans, coarse to fine) on seeded random motions through
+    clutter: whatever it proves clear keeps the margin at 10x denser samples (exact distances),
+    and every motion the exact check proves clear it proves too."""
+    shapes = [
+        Box("wall", np.array([0.15, 0.0, 0.15]), np.array([0.02, 0.4, 0.3]), np.zeros(3)),
+        Cylinder("post", np.array([0.15, -0.2]), 0.05, 0.0, 0.3),
+    ]
+    margin = 0.004
+    checker = ArmChecker(robot, build_obstacles(shapes), link_margin=margin)
+    rng = np.random.default_rng(11)
+    verdicts = []
+    for _ in range(30):
+        W = rng.uniform(robot.lower, robot.upper, size=(1, robot.nq))
+        W = np.vstack([W, W + rng.normal(0.0, 0.5, size=(2, robot.nq)).cumsum(axis=0)])
+        W = np.clip(W, robot.lower, robot.upper)
+        fast = checker.motion_is_clear(W)[0]
+        exact = checker.motion_clear(W).clear
+        if exact:
+            assert fast
+        if fast:
+            Q, _, _ = motion_samples(W, checker.lever_arms, motion_step(margin) / 10)
+            check = checker.check_batch(Q)
+            assert check.clear.all() and check.min_distance.min() >= margin - 1e-9
+        verdicts.append(fast)
+    assert 5 <= sum(verdicts) <= 25  # both verdicts are exercised

@@ -83,7 +83,7 @@ def test_tuned_preset_on_a_harder_scene():
     from swarmplan.scene import load_scene
 
     problem = tour_problem(load_scene(SCENES / "pillars24.toml"))
-    best_known = 2.8894793363929925  # best of many long runs [m]
+    best_known = 2.8309229594098837  # LKH-3 (5 x 20 runs) and long MACO runs agree [m]
     r = solve_maco(problem, MacoSettings.preset("tuned", iterations=60), seed=3)
     assert problem.is_tour(r.order)
     assert best_known * (1 - 1e-9) <= r.length <= best_known * 1.005

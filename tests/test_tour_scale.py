@@ -25,7 +25,8 @@ from swarmplan.tour.maco import REFERENCE_MIN_N, _colony, _DenseColony
 from swarmplan.tour.neighbour_search import changed_targets, neighbour_two_opt, search_scale
 from swarmplan.tour.neighbours import candidate_lists
 
-BEST_KNOWN = {"pillars24": 2.8894793363929925, "forest30": 3.242890118626258}
+BEST_KNOWN = {"pillars24": 2.8309229594098837, "forest30": 2.911932240396004}
+"""Best known tours [m]: LKH-3 (5 seeds x 20 runs) and 5 long MACO runs agree on them."""
 
 
 def candidate_settings(**overrides) -> MacoSettings:

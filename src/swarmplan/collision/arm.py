@@ -183,12 +183,11 @@ class ArmChecker:
         self._pool = pin.GeometryPool(model, gm, self.n_threads)
         for gd in self._pool.getGeometryDatas():
             self._set_margins(gd)
-        # The same pairs with the obstacle margin inflated by half a motion sampling step: a
-        # sample clear of it proves link_margin along half a step of travel either side.
+        # The same pairs with the margins inflated for a sampling step (one pool per level,
+        # built on first use): a sample clear of them proves the margins along half a step of
+        # travel either side.
         self.inflated_margin = self.link_margin + 0.5 * motion_step(self.link_margin)
-        self._inflated_pool = pin.GeometryPool(model, gm, self.n_threads)
-        for gd in self._inflated_pool.getGeometryDatas():
-            self._set_margins(gd, self.inflated_margin)
+        self._inflated_pools: dict[int, pin.GeometryPool] = {}
         # A second model with only the link–obstacle pairs, for clearances.
         dm = gm.copy()
         dm.removeAllCollisionPairs()
@@ -220,11 +219,31 @@ class ArmChecker:
         self._set_margins(gd)
         return gd
 
-    def _set_margins(self, gd: pin.GeometryData, obstacle_margin: float | None = None) -> None:
+    def _set_margins(
+        self,
+        gd: pin.GeometryData,
+        obstacle_margin: float | None = None,
+        self_margin: float | None = None,
+    ) -> None:
         link_margin = self.link_margin if obstacle_margin is None else obstacle_margin
+        self_margin = self.self_margin if self_margin is None else self_margin
         for k, is_obstacle in enumerate(self._is_obstacle_pair):
-            margin = link_margin if is_obstacle else self.self_margin
+            margin = link_margin if is_obstacle else self_margin
             gd.collisionRequests[k].security_margin = margin
+
+    def inflated_step(self, level: int = 0) -> float:
+        """The step :meth:`clear_inflated` covers at ``level``: ``motion_step · 2**level`` [m]."""
+        return motion_step(self.link_margin) * 2.0**level
+
+    def _inflated_pool(self, level: int) -> pin.GeometryPool:
+        if level not in self._inflated_pools:
+            step = self.inflated_step(level)
+            pool = pin.GeometryPool(self._model, self.geometry_model, self.n_threads)
+            extra = step - motion_step(self.link_margin)  # 0 at level 0
+            for gd in pool.getGeometryDatas():
+                self._set_margins(gd, self.link_margin + 0.5 * step, self.self_margin + extra)
+            self._inflated_pools[level] = pool
+        return self._inflated_pools[level]
 
     @property
     def collision_pairs(self) -> list[tuple[str, str]]:
@@ -291,16 +310,19 @@ class ArmChecker:
             )
         return out
 
-    def clear_inflated(self, Q: np.ndarray) -> np.ndarray:
-        """Booleans of many configurations with the obstacle margin :attr:`inflated_margin`.
+    def clear_inflated(self, Q: np.ndarray, level: int = 0) -> np.ndarray:
+        """Booleans of many configurations with margins inflated for a sampling step.
 
-        ``link_margin`` plus half the motion sampling step: no distances, just coal's
-        collision tests (see :func:`~swarmplan.collision.motion.motion_clear_fast`).
+        With ``step = inflated_step(level)``, the obstacle margin is ``link_margin + step / 2``
+        and the self margin ``self_margin + step − motion_step(link_margin)``: a configuration
+        that passes keeps both margins wherever no point moves more than ``step / 2`` from it
+        (level 0: :attr:`inflated_margin`). No distances, just coal's collision tests (see
+        :func:`~swarmplan.collision.motion.motion_clear_fast`).
         """
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         threads = self.n_threads if len(Q) >= PARALLEL_MIN_BATCH else 1
         hit = pin.computeCollisionsInParallel(
-            threads, self._inflated_pool, np.asfortranarray(Q.T), True, False
+            threads, self._inflated_pool(level), np.asfortranarray(Q.T), True, False
         )
         return ~np.asarray(hit, dtype=bool).reshape(len(Q))
 

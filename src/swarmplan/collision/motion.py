@@ -23,9 +23,10 @@ A motion whose bound cannot be proven within the bisections is reported as not c
 collision test with that security margin, :meth:`~swarmplan.collision.arm.ArmChecker.
 clear_inflated`) keeps ``link_margin`` over the half step of travel on either side of it; so a
 polyline whose samples, at most ``step`` of travel apart, are all clear of the inflated margin
-is proven clear with no distance computed (:func:`motion_clear_fast`, for the many checks of
-candidate motions; it falls back to :func:`motion_clear` where the inflated test fails, which is
-only near the obstacles).
+is proven clear with no distance computed. :func:`motion_clear_fast`, for the many checks of
+candidate motions, does this coarse to fine: at a step ``2**k`` times larger, with the margins
+inflated by as much, then again at finer steps only where the coarse test fails; it falls back to
+:func:`motion_clear` where the finest test fails, which is only near the obstacles.
 
 **Self-collision.** The arm checker gives its self pairs a margin of ``step``
 (:class:`~swarmplan.collision.arm.ArmChecker`), and samples are at most ``step`` of travel
@@ -276,20 +277,69 @@ class _Samples:
             self.measure(below)
 
 
+COARSEST_FAST_STEP = 0.032
+"""The coarsest sampling step :func:`motion_clear_fast` starts from, about [m]."""
+
+FAST_LEVEL_STRIDE = 3
+"""Levels between two passes of :func:`motion_clear_fast` (each refines the step 2**3 times)."""
+
+
+def fast_levels(step: float) -> tuple[int, ...]:
+    """Sampling levels of :func:`motion_clear_fast`, coarse to fine, ending at 0.
+
+    Level ``k`` samples at ``step · 2**k``; the first is the largest not above
+    :data:`COARSEST_FAST_STEP`, then every :data:`FAST_LEVEL_STRIDE` down to ``step`` itself.
+    """
+    top = max(0, int(np.floor(np.log2(COARSEST_FAST_STEP / step))))
+    return (*range(top, 0, -FAST_LEVEL_STRIDE), 0)
+
+
 def motion_clear_fast(checker, waypoints: np.ndarray) -> tuple[bool, int]:
     """Whether a polyline is proven clear, and the first segment that is not (-1 if none).
 
-    First the inflated-margin booleans of every sample (see the module docstring): all clear
-    proves the motion clear. Otherwise the exact check (:func:`motion_clear`) decides, so a motion
-    that only comes close is not rejected.
+    Coarse to fine (:func:`fast_levels`): the polyline is sampled at a coarse step ``S`` and
+    every sample tested with margins inflated for it
+    (:meth:`~swarmplan.collision.arm.ArmChecker.clear_inflated`); an interval between two
+    samples that both pass is proven (every point of it is within ``S / 2`` of travel of one of
+    them), and only the others are sampled again at the next, finer step. Far from obstacles a
+    motion is proven with a few per cent of the samples. Where the finest level still fails, the
+    exact check (:func:`motion_clear`) decides, so a motion that only comes close is not
+    rejected.
 
     Args:
         checker: An :class:`~swarmplan.collision.arm.ArmChecker`.
         waypoints: Configurations, shape (M, nq) [rad or m].
     """
     W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    Q, _, _ = motion_samples(W, checker.lever_arms, motion_step(checker.link_margin))
-    if checker.clear_inflated(Q).all():
-        return True, -1
+    pieces = [W]  # polylines still to prove
+    for level in fast_levels(checker.inflated_step(0)):
+        step = checker.inflated_step(level)
+        sampled = [motion_samples(P, checker.lever_arms, step)[0] for P in pieces]
+        ok = checker.clear_inflated(np.concatenate(sampled), level)
+        pieces, start = [], 0
+        for Q in sampled:
+            good = ok[start : start + len(Q)]
+            start += len(Q)
+            pieces += _unproven_runs(Q, good)
+        if not pieces:
+            return True, -1
     check = motion_clear(checker, W)
     return check.clear, -1 if check.first_collision is None else check.first_collision.segment
+
+
+def _unproven_runs(Q: np.ndarray, good: np.ndarray) -> list[np.ndarray]:
+    """Runs of consecutive samples joined by intervals not proven (an end that failed)."""
+    if len(Q) == 1:
+        return [] if good[0] else [Q]
+    bad = ~(good[:-1] & good[1:])  # per interval
+    runs, k = [], 0
+    while k < len(bad):
+        if not bad[k]:
+            k += 1
+            continue
+        end = k
+        while end + 1 < len(bad) and bad[end + 1]:
+            end += 1
+        runs.append(Q[k : end + 2])
+        k = end + 1
+    return runs

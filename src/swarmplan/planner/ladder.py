@@ -39,6 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarmplan.collision.ee_path import ee_path_check
+from swarmplan.planner.tracking import track_lanes
 
 SNAP_RAD = 1e-6
 """A lane whose last node is this close to its end configuration (every joint) ends there."""
@@ -108,41 +109,6 @@ class LineMotion:
             self.min_clearance,
             self.max_deviation,
         )
-
-
-FD_STEP = 1e-7
-"""Finite-difference step of the tracking Jacobians [rad] (their relative error is ~1e-7: the
-tracking converges all the same, and every node is checked exactly afterwards)."""
-
-
-def _fd_jacobian(robot, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Positions (N, 3) and forward-difference position Jacobians (N, 3, nq), one FK call.
-
-    Tracking evaluates small batches thousands of times; one stacked ``fk_batch`` costs a fifth
-    of the analytic :meth:`~swarmplan.robot.Robot.jacobian_batch` there.
-    """
-    n, nq = Q.shape
-    X = np.concatenate([Q[None], Q[None] + FD_STEP * np.eye(nq)[:, None, :]]).reshape(-1, nq)
-    P = robot.fk_batch(X).reshape(nq + 1, n, 3)
-    return P[0], ((P[1:] - P[0]) / FD_STEP).transpose(1, 2, 0)
-
-
-def _dls_step(robot, Q, P_ref, Z, lower, upper, damping):
-    """One damped-least-squares step of every row to ``P_ref`` with null-space motion ``Z``."""
-    P, J = _fd_jacobian(robot, Q)
-    E = P_ref - P
-    Jt = J.transpose(0, 2, 1)
-    A = J @ Jt + damping**2 * np.eye(3)
-    pinv = Jt @ np.linalg.inv(A)  # (N, nq, 3)
-    dq = (pinv @ E[:, :, None])[:, :, 0]
-    if Z is not None:
-        dq += Z - (pinv @ (J @ Z[:, :, None]))[:, :, 0]
-    return np.clip(Q + dq, lower, upper)
-
-
-def _cap(Z: np.ndarray, limit: float) -> np.ndarray:
-    norm = np.max(np.abs(Z), axis=1, keepdims=True)
-    return Z * np.minimum(1.0, limit / np.maximum(norm, 1e-300))
 
 
 class _Lanes:
@@ -276,22 +242,23 @@ class Ladder:
         """
         s, robot = self.settings, self.robot
         nA, nB, nq = len(S), len(E), robot.nq
-        lower, upper = robot.lower, robot.upper
         S_l, E_l = np.repeat(S, nB, axis=0), np.tile(E, (nA, 1))
-        Q = S_l.copy()
-        layers = [Q.copy()]
-        for k in range(1, len(self._points)):
-            f = min(k / self.rungs, 1.0)
-            p = self._points[k]
-            Z = _cap(S_l + f * (E_l - S_l) - Q, s.max_joint_step)
-            before = Q
-            Q = _dls_step(robot, Q, p, Z, lower, upper, s.damping)
-            Q = _dls_step(robot, Q, p, None, lower, upper, s.damping)
-            layers.append(Q.copy())
-            if k > self.rungs and np.max(np.abs(Q - before)) < SNAP_RAD:
-                break  # settled (or stuck): the remaining settle nodes would repeat this one
-        layers += [Q.copy()] * (len(self._points) - len(layers))
-        nodes = np.stack(layers)  # (layers, L, nq)
+        chain = robot.chain_arrays
+        nodes = track_lanes(
+            np.ascontiguousarray(S_l),
+            np.ascontiguousarray(E_l),
+            np.ascontiguousarray(self._points),
+            self.rungs,
+            s.max_joint_step,
+            s.damping,
+            SNAP_RAD,
+            robot.lower,
+            robot.upper,
+            chain.revolute,
+            chain.index,
+            chain.affine,
+            chain.tip,
+        )  # (layers, L, nq)
         n_layers = len(nodes)
         flat = nodes.reshape(-1, nq)
         near = np.linalg.norm(

@@ -58,6 +58,23 @@ class _Step:
     affine: np.ndarray
 
 
+@dataclass(frozen=True)
+class ChainArrays:
+    """:meth:`SerialChain.fk_batch`'s steps as arrays, tip to base.
+
+    Attributes:
+        revolute: Per step, whether the joint turns about z (else it slides along z), (K,).
+        index: Per step, the column of ``q`` it reads, (K,).
+        affine: Per step, the constant map on row vectors ``[vᵀ 1]`` after the joint, (K, 4, 4).
+        tip: The tip point in the last joint's turned frame [m], (3,).
+    """
+
+    revolute: np.ndarray
+    index: np.ndarray
+    affine: np.ndarray
+    tip: np.ndarray
+
+
 class SerialChain:
     """The batched kinematics of a serial Pinocchio model up to one frame.
 
@@ -113,6 +130,13 @@ class SerialChain:
             affine[3, 3] = 1.0
             steps.append(_Step(kinds[k - 1], model.joints[k].idx_q, affine))
         self._steps = steps
+        self.arrays = ChainArrays(
+            np.array([st.kind == REVOLUTE for st in steps], dtype=np.bool_),
+            np.array([st.index for st in steps], dtype=np.int64),
+            np.ascontiguousarray(np.array([st.affine for st in steps]).reshape(-1, 4, 4)),
+            np.zeros(3),
+        )
+        """The FK chain as plain arrays, for compiled kernels (:mod:`swarmplan.robot.kernels`)."""
         # joint_frames: placement_k · J_k(q) = A + sin q · B + (1 − cos q) · C for a revolute
         # joint (Rodrigues' formula with K the axis' cross-product matrix), precomputed.
         self._frame_terms = []
@@ -124,6 +148,7 @@ class SerialChain:
             self._frame_terms.append((Rp, Rp @ K, Rp @ K @ K, tp, Rp @ w))
         tip = model.frames[tip_frame].placement.translation
         self._tip = bases[-1].T @ tip if bases else tip.copy()
+        self.arrays.tip[:] = self._tip
 
     def _check(self, Q: np.ndarray) -> np.ndarray:
         Q = np.asarray(Q, dtype=float)

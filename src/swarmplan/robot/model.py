@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from swarmplan.errors import FrameError, RobotError
-from swarmplan.robot.chain import REVOLUTE, SerialChain, joint_kind_and_axis
+from swarmplan.robot.chain import REVOLUTE, ChainArrays, SerialChain, joint_kind_and_axis
 
 
 def joint_unit_factor(kind: str, metres_per_unit: float, to_si: bool = False) -> float:
@@ -368,6 +368,11 @@ class Robot:
             Q: Configurations, shape (N, nq) [rad or m].
         """
         return self._chain.fk_batch(Q)
+
+    @property
+    def chain_arrays(self) -> ChainArrays:
+        """The end-effector chain as arrays for compiled kernels (:mod:`.kernels`)."""
+        return self._chain.arrays
 
     def __repr__(self) -> str:
         return f"Robot({self.source!r}, nq={self.nq}, ee_frame={self.ee_frame!r})"
