@@ -1,62 +1,108 @@
 """The ``swarmplan`` command line: ``main(argv)`` dispatches to the modules in ``commands/``.
 
 Exit status: 0 on success, 1 when the job is impossible (:class:`InfeasibleError`), 2 on bad
-input (:class:`InputError`, or a usage error). Errors print one line on stderr, never a traceback.
+input (:class:`InputError`, or a usage error), 130 on Ctrl-C. Errors print one line on stderr,
+never a traceback; so does a usage error (with the ``--help`` to read) and Ctrl-C at any moment.
 Each sub-command lives in ``swarmplan/commands/<name>.py`` with ``register(subparsers)``; heavy
-optional parts (viewer, browser, Dask) are imported only by the command that needs them.
+optional parts (viewer, browser, Dask) are imported only by the command that needs them, and
+this module imports nothing heavy at the top, so Ctrl-C is handled from the first moment.
+
+Warnings of the libraries underneath are not shown (the one-line contract holds for them too);
+``SWARMPLAN_DEBUG=1`` shows them, and the traceback of an internal error.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import NoReturn
 
 from swarmplan import __version__
-from swarmplan.errors import SwarmplanError
+from swarmplan.errors import SwarmplanError, UsageError
 
 COMMANDS = ("urdf", "check", "fk", "collide", "order", "study", "ik", "plan", "view")
 """Sub-commands, in the order ``--help`` lists them."""
 
 
-def build_parser() -> argparse.ArgumentParser:
+class ArgumentParser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line with the fix (exit 2)."""
+
+    help_for: str | None = None
+    """The command whose ``--help`` an error at the top level points to (set by :func:`main`)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Raise :class:`UsageError` naming the ``--help`` to read instead of printing usage."""
+        raise UsageError(f"{message} (see '{self.help_for or self.prog} --help')")
+
+
+def build_parser() -> ArgumentParser:
     """Return the argument parser with every available sub-command."""
-    parser = argparse.ArgumentParser(
+    parser = ArgumentParser(
         prog="swarmplan",
         description="Plan robot-arm tasks: order targets (MACO), solve IK (QPSO), check the arm.",
     )
     parser.add_argument("--version", action="version", version=f"swarmplan {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
     for name in COMMANDS:
         importlib.import_module(f"swarmplan.commands.{name}").register(sub)
     return parser
 
 
+def _one_line(text: object) -> str:
+    """The message on one line (a scene's names may hold newlines)."""
+    return " ".join(str(text).split())
+
+
+def _debug() -> bool:
+    return os.environ.get("SWARMPLAN_DEBUG", "") not in ("", "0")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return its exit status."""
-    parser = build_parser()
     words = list(sys.argv[1:] if argv is None else argv)
-    command = next((w for w in words if not w.startswith("-")), "")
+    command = next((w for w in words if w in COMMANDS), "")
+    name = f"swarmplan {command}" if command else "swarmplan"
     try:
-        args = parser.parse_args(words)  # argument types may raise InputError (e.g. --seed)
-        if not getattr(args, "func", None):
-            parser.print_help()
-            return 2
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            if not _debug():
+                warnings.simplefilter("ignore")
+            parser = build_parser()
+            parser.help_for = name
+            args = parser.parse_args(words)  # argument types may raise InputError (e.g. --seed)
+            if not getattr(args, "func", None):
+                raise UsageError(f"give a command: {', '.join(COMMANDS)} (see 'swarmplan --help')")
+            return int(args.func(args) or 0)
     except SwarmplanError as exc:
-        print(f"swarmplan {command}: error: {exc}", file=sys.stderr)
+        print(f"{name}: error: {_one_line(exc)}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print(f"swarmplan {command}: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        note = getattr(exc, "note", "")
+        print(f"{name}: interrupted" + (f"; {_one_line(note)}" if note else ""), file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
         sys.stderr.close()
         return 0
     except OSError as exc:  # a path the user gave cannot be read or written
         where = f"{exc.filename}: " if exc.filename else ""
-        print(f"swarmplan {command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        print(f"{name}: error: {_one_line(f'{where}{exc.strerror or exc}')}", file=sys.stderr)
         return 2
+    except MemoryError:
+        print(f"{name}: error: out of memory (lower the sizes in the scene)", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a bug of ours: still one line, unless debugging
+        if _debug():
+            raise
+        text = _one_line(exc)[:300]
+        print(
+            f"{name}: internal error: {type(exc).__name__}: {text} "
+            "(please report it; SWARMPLAN_DEBUG=1 shows the traceback)",
+            file=sys.stderr,
+        )
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

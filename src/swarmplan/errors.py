@@ -84,3 +84,29 @@ class InfeasibleError(SwarmplanError):
     """The input is valid but the job is impossible (blocked tour, unreachable target, ...)."""
 
     exit_code = 1
+
+
+class UsageError(InputError):
+    """A command line that does not parse (unknown option, missing argument, bad choice)."""
+
+
+class SolverError(SwarmplanError):
+    """A solver returned a result that fails its own contract (exit 1; a bug to report).
+
+    Raised, for example, when a tour solver's order is not a permutation of the targets: the
+    result is never used, whatever produced it.
+    """
+
+    exit_code = 1
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C, with a note on what was kept (the command line prints it on its one line).
+
+    Args:
+        note: What the interrupted command kept or how to resume, e.g. ``kept 12 runs``.
+    """
+
+    def __init__(self, note: str = "") -> None:
+        self.note = note
+        super().__init__(note)

@@ -17,11 +17,14 @@ from primitives by :func:`cylinder_obstacle`, :func:`box_obstacle`, :func:`spher
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import coal
 import numpy as np
 import pinocchio as pin
-import trimesh
+
+if TYPE_CHECKING:  # trimesh is imported by whoever loads a mesh (scene.shapes.load_mesh)
+    import trimesh
 
 GJK_TOLERANCE = 1e-12
 """GJK tolerance used for every exact distance query [m] (coal's default 1e-6 is too coarse)."""

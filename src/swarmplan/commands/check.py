@@ -8,6 +8,7 @@ import numpy as np
 
 from swarmplan.commands.common import print_json
 from swarmplan.ik.tables import format_table
+from swarmplan.robot import joint_unit_factor
 from swarmplan.scene import Box, Cylinder, Mesh, Scene, Sphere, load_scene
 
 
@@ -59,6 +60,15 @@ def describe_obstacle(shape, scene: Scene) -> dict:
     }
 
 
+def locked_display(scene: Scene) -> dict[str, float]:
+    """The locked joints' values as a file holds them: degrees, or the scene unit (prismatic)."""
+    kinds = scene.robot.full_joint_kinds()
+    return {
+        name: round(value * joint_unit_factor(kinds.get(name, "revolute"), scene.scale), 9)
+        for name, value in scene.robot.locked.items()
+    }
+
+
 def summary(scene: Scene) -> dict:
     """The scene summary as a JSON-ready dict (lengths in the scene's unit, angles in deg)."""
     robot = scene.robot
@@ -67,7 +77,11 @@ def summary(scene: Scene) -> dict:
     return {
         "scene": scene.name,
         "unit": scene.units,
-        "robot": {"source": robot.source, "ee_frame": robot.ee_frame, "locked": robot.locked},
+        "robot": {
+            "source": robot.source,
+            "ee_frame": robot.ee_frame,
+            "locked": locked_display(scene),
+        },
         "joints": [
             {"name": n, "kind": k, "lower": float(lo), "upper": float(hi), "start": float(s)}
             for n, k, lo, hi, s in zip(
@@ -97,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"scene {scene.name!r} ({scene.path}), lengths in {unit}")
     print(
         f"robot {info['robot']['source']}, end effector {scene.robot.ee_frame!r}"
-        + (f", locked {info['robot']['locked']}" if scene.robot.locked else "")
+        + (f", locked {info['robot']['locked']} (deg or {unit})" if scene.robot.locked else "")
     )
     rows = [
         [j["name"], j["kind"], f"{j['lower']:.3f}", f"{j['upper']:.3f}", f"{j['start']:.3f}"]

@@ -45,8 +45,12 @@ def load_robot_source(spec: str, frame: str | None = None) -> RobotSource:
             scene = load_scene(path)
             return RobotSource(scene.robot, scene, scene.units)
         unit = table.get("units", "mm") if isinstance(table.get("units"), str) else "mm"
-        return RobotSource(Robot.from_dh(path), None, unit if unit in METRES_PER_UNIT else "mm")
-    return RobotSource(Robot.load(spec), None, "mm")
+        robot = Robot.from_dh(path)
+        robot.require_moving_joints()
+        return RobotSource(robot, None, unit if unit in METRES_PER_UNIT else "mm")
+    robot = Robot.load(spec)
+    robot.require_moving_joints()
+    return RobotSource(robot, None, "mm")
 
 
 def print_json(obj: Any) -> None:

@@ -36,14 +36,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import yourdfpy
 
 from swarmplan.errors import RobotError
 from swarmplan.geometry import homogeneous, rotation_from_rpy
+from swarmplan.interrupts import import_guarded
 from swarmplan.scene.fields import Fields, read_toml
 from swarmplan.scene.units import METRES_PER_UNIT
+
+if TYPE_CHECKING:
+    import yourdfpy
 
 ROBOT_RGBA = (1.0, 0.55, 0.0, 1.0)
 """Colour of the arm's links (orange); the browser test looks for it."""
@@ -138,16 +142,16 @@ def load_dh_table(path: str | Path) -> DHTable:
     unit = top.string("units", "mm", choices=METRES_PER_UNIT)
     s = METRES_PER_UNIT[unit]
     name = top.string("name", path.stem)
-    link_radius = top.number("link_radius", positive=True) * s
+    link_radius = top.length("link_radius", s, positive=True)
     ee_frame = top.string("ee_frame", "tool")
-    effort = top.number("effort", 10.0, positive=True)
-    velocity = top.number("velocity", 2.0, positive=True)
+    effort = top.number("effort", 10.0, positive=True, maximum=1e9)
+    velocity = top.number("velocity", 2.0, positive=True, maximum=1e9)
     base = top.sub("base")
-    base_radius = base.number("radius", 0.0, minimum=0.0) * s
-    base_height = base.number("height", 0.0, minimum=0.0) * s
+    base_radius = base.length("radius", s, 0.0, minimum=0.0)
+    base_height = base.length("height", s, 0.0, minimum=0.0)
     base.finish()
     tool = top.sub("tool")
-    tool_radius = tool.number("radius", 0.0, minimum=0.0) * s
+    tool_radius = tool.length("radius", s, 0.0, minimum=0.0)
     tool.finish()
     rows = top.subs("joints")
     if not rows:
@@ -159,8 +163,8 @@ def load_dh_table(path: str | Path) -> DHTable:
             raise row.fail("limits", f"expected lower < upper, got {limits.tolist()}")
         joints.append(
             DHJoint(
-                d=row.number("d") * s,
-                a=row.number("a") * s,
+                d=row.length("d", s),
+                a=row.length("a", s),
                 alpha=np.deg2rad(row.number("alpha")),
                 offset=np.deg2rad(row.number("offset", 0.0)),
                 lower=float(np.deg2rad(limits[0])),
@@ -187,12 +191,18 @@ def load_dh_table(path: str | Path) -> DHTable:
     )
 
 
+def _yourdfpy():
+    """yourdfpy, imported on first use (it imports trimesh, whose import guards catch Ctrl-C)."""
+    return import_guarded("yourdfpy")
+
+
 def _origin(xyz: tuple[float, float, float], rpy: tuple[float, float, float] = (0, 0, 0)):
     """The 4×4 URDF origin of ``xyz`` [m] and roll-pitch-yaw ``rpy`` [rad]."""
     return homogeneous(rotation_from_rpy(rpy), xyz)
 
 
 def _shape(name: str, origin: np.ndarray, geometry: yourdfpy.Geometry, material: str):
+    yourdfpy = _yourdfpy()
     visual = yourdfpy.Visual(
         name=name, origin=origin, geometry=geometry, material=yourdfpy.Material(name=material)
     )
@@ -202,6 +212,7 @@ def _shape(name: str, origin: np.ndarray, geometry: yourdfpy.Geometry, material:
 
 def _link_shapes(name: str, d: float, a: float, radius: float, end_radius: float):
     """Capsule chain of one DH link in its own frame: d along z, then a along x."""
+    yourdfpy = _yourdfpy()
     shapes = []
     if abs(d) > 0:
         cyl = yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius, length=abs(d)))
@@ -219,11 +230,13 @@ def _link_shapes(name: str, d: float, a: float, radius: float, end_radius: float
 
 
 def _inertial(mass: float = 0.1) -> yourdfpy.Inertial:
+    yourdfpy = _yourdfpy()
     return yourdfpy.Inertial(origin=np.eye(4), mass=mass, inertia=np.eye(3) * 1e-4)
 
 
 def dh_to_urdf(table: DHTable) -> yourdfpy.URDF:
     """Build the URDF of a DH table (see the module docstring for the layout)."""
+    yourdfpy = _yourdfpy()
     links, joints = [], []
     base_shapes = []
     if table.base_radius > 0 and table.base_height > 0:

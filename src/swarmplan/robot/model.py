@@ -20,6 +20,14 @@ import pinocchio as pin
 
 from swarmplan.errors import FrameError, RobotError
 from swarmplan.robot.chain import REVOLUTE, SerialChain, joint_kind_and_axis
+from swarmplan.robot.urdf_check import (
+    UrdfFacts,
+    captured_stderr,
+    check_mimic,
+    inspect_text,
+    inspect_urdf,
+    urdfdom_message,
+)
 
 
 def joint_unit_factor(kind: str, metres_per_unit: float, to_si: bool = False) -> float:
@@ -51,11 +59,13 @@ class Robot:
         source: Where the robot came from (a path or an example-robot-data name).
         srdf_path: An SRDF listing collision pairs to disable, if the robot ships one.
         urdf_path: The URDF file, when the robot came from one (the viewer uses it).
+        urdf_facts: What :func:`~swarmplan.robot.urdf_check.inspect_urdf` found in the URDF
+            (its ``<mimic>`` joints must not be among the moving joints).
 
     Raises:
         FrameError: If ``ee_frame`` is not a frame of the model (the message lists them).
-        RobotError: If a locked joint does not exist or a moving joint is not a 1-DoF
-            revolute or prismatic joint.
+        RobotError: If a locked joint does not exist, a moving joint is not a 1-DoF
+            revolute or prismatic joint, or a moving joint is a ``<mimic>`` joint.
     """
 
     def __init__(
@@ -69,8 +79,10 @@ class Robot:
         source: str = "",
         srdf_path: str | None = None,
         urdf_path: str | None = None,
+        urdf_facts: UrdfFacts | None = None,
     ) -> None:
         self.name = name
+        self.urdf_facts = urdf_facts or UrdfFacts()
         self.source = source or name
         self.srdf_path = srdf_path
         self.urdf_path = urdf_path
@@ -87,6 +99,7 @@ class Robot:
                 choices=[f for f in full_frames if f != "universe"],
             )
         self.locked = self._lock(model, collision_model, visual_model, ee_frame, locked)
+        check_mimic(self.urdf_facts, list(self.model.names)[1:], urdf_path)
         self.ee_frame = ee_frame
         self.ee_frame_id = self.model.getFrameId(ee_frame)
         self._data = self.model.createData()
@@ -137,7 +150,21 @@ class Robot:
             source=self.source,
             srdf_path=self.srdf_path,
             urdf_path=self.urdf_path,
+            urdf_facts=self.urdf_facts,
         )
+
+    def full_joint_limits(self) -> dict[str, tuple[float, float]]:
+        """Joint name → (lower, upper) limit of every 1-coordinate joint of the full model."""
+        model = self.full_model
+        out = {}
+        for jid in range(1, model.njoints):
+            joint = model.joints[jid]
+            if joint.nq == 1:
+                i = joint.idx_q
+                lower = float(model.lowerPositionLimit[i])
+                upper = float(model.upperPositionLimit[i])
+                out[model.names[jid]] = (lower, upper)
+        return out
 
     def full_joint_kinds(self) -> dict[str, str]:
         """Joint name → ``revolute``, ``prismatic`` or a shortname, for the full model."""
@@ -161,13 +188,19 @@ class Robot:
         path = Path(path)
         if not path.is_file():
             raise RobotError("URDF file not found", file=str(path))
+        facts = inspect_urdf(path)
         dirs = [str(path.parent), *(package_dirs or [])]
         try:
-            model = pin.buildModelFromUrdf(str(path))
-            collision = pin.buildGeomFromUrdf(model, str(path), pin.COLLISION, package_dirs=dirs)
-            visual = pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
+            with captured_stderr() as printed:  # urdfdom prints its errors on fd 2
+                model = pin.buildModelFromUrdf(str(path))
+                collision = pin.buildGeomFromUrdf(
+                    model, str(path), pin.COLLISION, package_dirs=dirs
+                )
+                visual = pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
         except (RuntimeError, ValueError) as exc:
-            raise RobotError(f"Pinocchio cannot load this URDF: {exc}", file=str(path)) from None
+            detail = urdfdom_message(printed)
+            reason = detail or str(exc)
+            raise RobotError(f"Pinocchio cannot load this URDF: {reason}", file=str(path)) from None
         return cls(
             model,
             collision,
@@ -177,6 +210,7 @@ class Robot:
             name=model.name,
             source=str(path),
             urdf_path=str(path),
+            urdf_facts=facts,
         )
 
     @classmethod
@@ -192,7 +226,12 @@ class Robot:
             hint = f"; did you mean {close[0]!r}?" if close else ""
             raise RobotError(f"unknown example-robot-data robot {name!r}{hint}", choices=ROBOTS)
         loader = ROBOTS[name]()
-        wrapper = erd.load(name)
+        with captured_stderr():
+            wrapper = erd.load(name)
+        urdf_path = getattr(loader, "df_path", None)
+        facts = None
+        if urdf_path and Path(urdf_path).is_file():
+            facts = inspect_text(Path(urdf_path).read_bytes(), urdf_path)
         return cls(
             wrapper.model,
             wrapper.collision_model,
@@ -202,7 +241,8 @@ class Robot:
             name=name,
             source=name,
             srdf_path=getattr(loader, "srdf_path", None),
-            urdf_path=getattr(loader, "df_path", None),
+            urdf_path=urdf_path,
+            urdf_facts=facts,
         )
 
     @classmethod
@@ -214,9 +254,10 @@ class Robot:
 
         table = load_dh_table(path)
         xml = urdf_string(table)
-        model = pin.buildModelFromXML(xml)
-        collision = pin.buildGeomFromUrdfString(model, xml, pin.COLLISION)
-        visual = pin.buildGeomFromUrdfString(model, xml, pin.VISUAL)
+        with captured_stderr():
+            model = pin.buildModelFromXML(xml)
+            collision = pin.buildGeomFromUrdfString(model, xml, pin.COLLISION)
+            visual = pin.buildGeomFromUrdfString(model, xml, pin.VISUAL)
         return cls(
             model,
             collision,
@@ -238,6 +279,15 @@ class Robot:
         if text.endswith(".toml"):
             return cls.from_dh(text, ee_frame, locked)
         return cls.from_example_robot_data(text, ee_frame, locked)
+
+    def require_moving_joints(self) -> None:
+        """Raise :class:`RobotError` when no joint moves the end-effector frame."""
+        if self.nq == 0:
+            raise RobotError(
+                f"no joint moves the end-effector frame {self.ee_frame!r} of robot {self.source} "
+                "(every joint on its way is fixed or locked); choose a frame beyond a moving "
+                "joint or unlock one"
+            )
 
     # -- joints ---------------------------------------------------------------------------
     @property

@@ -7,6 +7,10 @@ dotted path inside that file. Every accessor either returns a clean Python/numpy
 
 Call :meth:`Fields.finish` after reading a table: keys that were never read are reported as
 unknown, with the closest valid spelling.
+
+Sanity bounds, so that absurd values are refused with a message instead of overflowing later:
+a file is at most :data:`MAX_FILE_BYTES` and a regular file; an integer fits in 64 bits; a
+length (:meth:`Fields.length` and friends) is at most :data:`MAX_LENGTH_M` in size.
 """
 
 from __future__ import annotations
@@ -20,8 +24,15 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import SceneError
+from swarmplan.files import MAX_FILE_BYTES, read_file_bytes
 
 _MISSING = object()
+
+MAX_INTEGER = 2**63 - 1
+"""Largest integer magnitude accepted anywhere (numpy's int64)."""
+MAX_LENGTH_M = 1000.0
+"""Largest length or coordinate magnitude in a scene [m]: 1 km, far beyond any arm's reach, far
+below where squared distances lose their precision."""
 
 
 def _describe(value: Any) -> str:
@@ -42,28 +53,35 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
+def _unit_name(scale: float) -> str:
+    from swarmplan.scene.units import METRES_PER_UNIT
+
+    names = [name for name, size in METRES_PER_UNIT.items() if size == scale]
+    return names[0] if names else "file units"
+
+
 def read_toml(path: Path, error: type[SceneError] = SceneError) -> dict[str, Any]:
     """Parse a TOML file, turning I/O and syntax problems into one-line errors.
 
     Args:
-        path: The file to read.
+        path: The file to read (a regular file of at most :data:`MAX_FILE_BYTES`).
         error: The error class to raise.
 
     Returns:
         The parsed top-level table.
     """
+    where = str(path)
+    data = read_file_bytes(path, error, MAX_FILE_BYTES, "a TOML file")
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise error("file not found", file=str(path)) from None
-    except IsADirectoryError:
-        raise error("is a directory, expected a TOML file", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise error(f"cannot read: {exc}", file=str(path)) from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(f"is not UTF-8 text (byte {exc.start}); save it as UTF-8", file=where) from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise error(f"TOML syntax error: {exc}", file=str(path)) from None
+        raise error(f"TOML syntax error: {exc}", file=where) from None
+    except RecursionError:
+        raise error("TOML syntax error: values nested too deeply", file=where) from None
 
 
 class Fields:
@@ -124,9 +142,21 @@ class Fields:
             raise self.fail(key, f"unknown key{hint}", choices=sorted(self._read))
 
     # -- typed accessors --------------------------------------------------------------------
-    def sub(self, key: str, default: Any = _MISSING) -> Fields:
-        """Return the sub-table ``key`` as a :class:`Fields`."""
+    def sub(self, key: str, default: Any = _MISSING, hint: str = "") -> Fields:
+        """Return the sub-table ``key`` as a :class:`Fields`.
+
+        Args:
+            key: The table's key.
+            default: ``None`` makes the table required (``hint`` says what it holds); by
+                default a missing table is empty.
+            hint: What a required table holds, for the message when it is missing.
+        """
         value = self.raw(key, {} if default is _MISSING else default)
+        if value is None and key not in self.table:
+            where = f"[{self.field(key)}]"
+            raise self.fail(
+                None, f"missing required table {where}" + (f" ({hint})" if hint else "")
+            )
         if not isinstance(value, dict):
             raise self.fail(key, f"expected a table, got {_describe(value)}")
         return Fields(value, self.file, self.field(key), self.error)
@@ -162,12 +192,15 @@ class Fields:
         default: Any = _MISSING,
         *,
         minimum: float | None = None,
+        maximum: float | None = None,
         positive: bool = False,
         integer: bool = False,
     ) -> float:
         """Return a finite number, checked against the given bounds."""
         value = self.raw(key, default)
-        return self.check_number(value, key, minimum=minimum, positive=positive, integer=integer)
+        return self.check_number(
+            value, key, minimum=minimum, maximum=maximum, positive=positive, integer=integer
+        )
 
     def check_number(
         self,
@@ -175,6 +208,7 @@ class Fields:
         key: str,
         *,
         minimum: float | None = None,
+        maximum: float | None = None,
         positive: bool = False,
         integer: bool = False,
     ) -> float:
@@ -183,17 +217,76 @@ class Fields:
             raise self.fail(key, f"expected an integer, got {_describe(value)}")
         if not _is_number(value):
             raise self.fail(key, f"expected a number, got {_describe(value)}")
+        if isinstance(value, int) and abs(value) > MAX_INTEGER:  # float(value) would overflow
+            digits = len(str(abs(value)))
+            raise self.fail(key, f"expected a number of at most 19 digits, got one of {digits}")
         if not math.isfinite(value):
             raise self.fail(key, f"expected a finite number, got {value!r}")
         if positive and value <= 0:
             raise self.fail(key, f"expected a positive number, got {value!r}")
         if minimum is not None and value < minimum:
             raise self.fail(key, f"expected a number >= {minimum:g}, got {value!r}")
+        if maximum is not None and value > maximum:
+            raise self.fail(key, f"expected a number <= {maximum:g}, got {value!r}")
         return int(value) if integer else float(value)
 
-    def integer(self, key: str, default: Any = _MISSING, *, minimum: int | None = None) -> int:
-        """Return an integer, optionally at least ``minimum``."""
-        return int(self.number(key, default, minimum=minimum, integer=True))
+    def integer(
+        self,
+        key: str,
+        default: Any = _MISSING,
+        *,
+        minimum: int | None = None,
+        maximum: int | None = None,
+    ) -> int:
+        """Return an integer, optionally at least ``minimum`` and at most ``maximum``."""
+        return int(self.number(key, default, minimum=minimum, maximum=maximum, integer=True))
+
+    # -- lengths (returned in metres, bounded by MAX_LENGTH_M) -------------------------------
+    def check_length(self, value_file: float, key: str, scale: float) -> float:
+        """Refuse a length whose size is beyond :data:`MAX_LENGTH_M`; return it in metres.
+
+        Args:
+            value_file: The length in the file's unit.
+            key: Its key (may carry an index) for the message.
+            scale: Metres per file unit.
+        """
+        if abs(value_file) * scale > MAX_LENGTH_M:
+            unit = _unit_name(scale)
+            raise self.fail(
+                key,
+                f"{value_file:g} {unit} is beyond the {MAX_LENGTH_M:g} m a scene may span "
+                f"(at most {MAX_LENGTH_M / scale:g} {unit}); check the value and the units",
+            )
+        return float(value_file) * scale
+
+    def length(
+        self,
+        key: str,
+        scale: float,
+        default: Any = _MISSING,
+        *,
+        minimum: float | None = None,
+        positive: bool = False,
+    ) -> float:
+        """Return a length given in the file's unit, in metres (``minimum`` in file units)."""
+        value = self.number(key, default, minimum=minimum, positive=positive)
+        return self.check_length(value, key, scale)
+
+    def length_vector(
+        self, key: str, scale: float, length: int | None = None, default: Any = _MISSING
+    ) -> np.ndarray:
+        """Return a list of lengths (coordinates) given in the file's unit, in metres."""
+        values = self.vector(key, length, default)
+        for i, v in enumerate(values):
+            self.check_length(float(v), f"{key}[{i}]", scale)
+        return values * scale
+
+    def length_matrix(self, key: str, scale: float, columns: int, min_rows: int = 1) -> np.ndarray:
+        """Return rows of ``columns`` lengths (points) in the file's unit, in metres."""
+        rows = self.matrix(key, columns, min_rows)
+        for (i, j), v in np.ndenumerate(rows):
+            self.check_length(float(v), f"{key}[{i}][{j}]", scale)
+        return rows * scale
 
     def vector(self, key: str, length: int | None = None, default: Any = _MISSING) -> np.ndarray:
         """Return a list of finite numbers (of ``length`` when given) as a float array."""

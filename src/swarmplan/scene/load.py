@@ -120,18 +120,36 @@ def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.nd
     except SceneError:
         raise
     except RobotError as exc:
+        if exc.file is not None:  # the robot's own file (a DH table, a URDF) and its field
+            raise
         raise section.fail(kind, exc.message, exc.choices) from None
-    # Locked values are degrees (revolute) or the file's unit (prismatic): convert per joint.
+    # Locked values are degrees (revolute) or the file's unit (prismatic): convert per joint,
+    # and keep them within the joint's limits like the start.
     full_kinds = probe.full_joint_kinds()
+    full_limits = probe.full_joint_limits()
     locked = {}
     for name, value in locked_raw.items():
         jkind = full_kinds.get(name, "revolute")
-        locked[name] = value * joint_unit_factor(jkind, scale, to_si=True)
+        factor = joint_unit_factor(jkind, scale, to_si=True)
+        locked[name] = value * factor
+        if name in full_limits:
+            lo, hi = full_limits[name]
+            if not lo - 1e-12 <= locked[name] <= hi + 1e-12:
+                unit = "deg" if jkind == "revolute" else _unit_name(scale)
+                raise locked_fields.fail(
+                    name,
+                    f"{value:g} {unit} is outside joint {name!r}'s limits "
+                    f"[{lo / factor:g}, {hi / factor:g}] {unit}",
+                )
     try:
         robot = probe.rebuild(ee_frame, locked)
     except RobotError as exc:
         key = "ee_frame" if "frame" in exc.message else "locked"
         raise section.fail(key, exc.message, exc.choices) from None
+    try:
+        robot.require_moving_joints()
+    except RobotError as exc:
+        raise section.fail("ee_frame" if section.has("ee_frame") else kind, exc.message) from None
     start_file = section.vector("start", robot.nq)
     factors = robot.si_factors(scale)  # file value → SI
     start = start_file * factors
@@ -139,7 +157,7 @@ def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.nd
     for i, (value, lo, hi) in enumerate(zip(start, lower, upper, strict=True)):
         if not lo - 1e-12 <= value <= hi + 1e-12:
             f = factors[i]
-            unit = "deg" if robot.joint_kinds[i] == "revolute" else "file units"
+            unit = "deg" if robot.joint_kinds[i] == "revolute" else _unit_name(scale)
             raise section.fail(
                 f"start[{i}]",
                 f"{start_file[i]:g} {unit} is outside joint {robot.joint_names[i]!r}'s limits "
@@ -149,38 +167,67 @@ def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.nd
     return robot, start
 
 
+def _unit_name(scale: float) -> str:
+    return next((name for name, size in METRES_PER_UNIT.items() if size == scale), "file units")
+
+
 def _obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
     kind = item.string("type", choices=OBSTACLE_TYPES)
     name = item.string("name", f"obstacles[{index}]")
     if kind == "cylinder":
-        center = item.vector("center", 2) * s
-        radius = item.number("radius", positive=True) * s
-        z = item.vector("z", 2) * s
+        center = item.length_vector("center", s, 2)
+        radius = item.length("radius", s, positive=True)
+        z = item.length_vector("z", s, 2)
         if not z[0] < z[1]:
             got = (z / s).tolist()
             raise item.fail("z", f"expected [bottom, top] with bottom < top, got {got}")
         shape: Obstacle = Cylinder(name, center, radius, float(z[0]), float(z[1]))
     elif kind == "box":
-        center = item.vector("center", 3) * s
-        size = item.vector("size", 3)
+        center = item.length_vector("center", s, 3)
+        size = item.length_vector("size", s, 3) / s
         if np.any(size <= 0):
             raise item.fail("size", f"expected 3 positive edge lengths, got {size.tolist()}")
-        rpy = np.deg2rad(item.vector("rpy_deg", 3, [0.0, 0.0, 0.0]))
+        rpy = np.deg2rad(_angles(item, "rpy_deg"))
         shape = Box(name, center, size * s, rpy)
     elif kind == "sphere":
-        center = item.vector("center", 3) * s
-        radius = item.number("radius", positive=True) * s
+        center = item.length_vector("center", s, 3)
+        radius = item.length("radius", s, positive=True)
         shape = Sphere(name, center, radius)
     else:
         path = item.path_value("file", base)
         if not path.is_file():
             raise item.fail("file", f"mesh file not found: {path}")
-        scale = item.number("scale", 1.0, positive=True) * s
-        position = item.vector("position", 3, [0.0, 0.0, 0.0]) * s
-        rpy = np.deg2rad(item.vector("rpy_deg", 3, [0.0, 0.0, 0.0]))
+        scale = item.number("scale", 1.0, positive=True, maximum=1e6) * s
+        position = item.length_vector("position", s, 3, [0.0, 0.0, 0.0])
+        rpy = np.deg2rad(_angles(item, "rpy_deg"))
         shape = Mesh(name, path, scale, position, rpy)
     item.finish()
     return shape
+
+
+def _angles(item: Fields, key: str) -> np.ndarray:
+    """Three angles [deg], each within ±1e6 deg (beyond, cos and sin lose every digit)."""
+    values = item.vector(key, 3, [0.0, 0.0, 0.0])
+    for i, v in enumerate(values):
+        if abs(v) > 1e6:
+            raise item.fail(f"{key}[{i}]", f"expected an angle within ±1e6 deg, got {v:g}")
+    return values
+
+
+def _targets(fields: Fields, s: float) -> np.ndarray:
+    """``[targets] points`` in metres; the same point twice is refused (a tour visits once)."""
+    targets = fields.length_matrix("points", s, 3)
+    seen: dict[tuple[float, ...], int] = {}
+    for i, p in enumerate(targets):
+        key = tuple(np.round(p, 12).tolist())
+        if key in seen:
+            raise fields.fail(
+                f"points[{i}]",
+                f"the same point as points[{seen[key]}]; list each target once",
+            )
+        seen[key] = i
+    fields.finish()
+    return targets
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -201,15 +248,14 @@ def load_scene(path: str | Path) -> Scene:
     name = top.string("name", path.stem)
     units = top.string("units", choices=METRES_PER_UNIT)
     s = METRES_PER_UNIT[units]
-    robot, start = _load_robot(top.sub("robot", None), base, s)
+    robot_hint = 'urdf = "arm.urdf", example_robot_data = "ur5" or dh = "arm.toml", and start'
+    robot, start = _load_robot(top.sub("robot", None, hint=robot_hint), base, s)
     obstacles = tuple(_obstacle(item, i, base, s) for i, item in enumerate(top.subs("obstacles")))
-    targets_fields = top.sub("targets", None)
-    targets = targets_fields.matrix("points", 3) * s
-    targets_fields.finish()
+    targets = _targets(top.sub("targets", None, hint="points = [[x, y, z], ...]"), s)
     tour = parse_tour(top.sub("tour"), len(targets))
     collision = parse_collision(top.sub("collision"), s)
-    order = parse_order(top.sub("order"))
-    ik = parse_ik(top.sub("ik"), s)
+    order = parse_order(top.sub("order"), len(targets))
+    ik = parse_ik(top.sub("ik"), s, robot.nq)
     plan = parse_plan(top.sub("plan"), s)
     top.finish()
     return Scene(

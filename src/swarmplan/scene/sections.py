@@ -55,8 +55,23 @@ from swarmplan.errors import InputError
 from swarmplan.ik import DLSSettings, IKCost, PSOSettings, QPSOSettings
 from swarmplan.ik.problem import DEFAULT_TOLERANCE
 from swarmplan.scene.fields import Fields
+from swarmplan.scene.limits import PLAN_LIMITS, SizeLimit, check_size, ik_limits, order_limits
+from swarmplan.tour.exact import MAX_EXACT_NODES
 from swarmplan.tour.maco import PRESETS as MACO_PRESETS
 from swarmplan.tour.maco import MacoSettings
+
+MIN_SPACING_M = 1e-5
+"""Smallest ``[plan] spacing`` [m] (10 µm): below it a motion's waypoints grow without bound."""
+
+
+def _size(fields: Fields, key: str, default: object, minimum: int, limit: SizeLimit) -> int:
+    """An integer size setting, at least ``minimum``, within its :class:`SizeLimit`."""
+    value = fields.integer(key, default, minimum=minimum)
+    try:
+        return check_size(value, limit, field=fields.field(key), file=fields.file)
+    except InputError as exc:
+        raise fields.fail(key, exc.message) from None
+
 
 # -- [tour] ----------------------------------------------------------------------------------
 
@@ -104,8 +119,8 @@ class CollisionSettings:
 def parse_collision(fields: Fields, scale: float) -> CollisionSettings:
     """Parse ``[collision]`` (lengths in the scene's unit) into SI."""
     settings = CollisionSettings(
-        margin=fields.number("margin", 0.0, minimum=0.0) * scale,
-        link_margin=fields.number("link_margin", 0.0, minimum=0.0) * scale,
+        margin=fields.length("margin", scale, 0.0, minimum=0.0),
+        link_margin=fields.length("link_margin", scale, 0.0, minimum=0.0),
     )
     fields.finish()
     return settings
@@ -148,18 +163,25 @@ class OrderSettings:
         )
 
 
-def parse_order(fields: Fields) -> OrderSettings:
-    """Parse ``[order]`` (it has no lengths)."""
+def parse_order(fields: Fields, n_targets: int = 2) -> OrderSettings:
+    """Parse ``[order]`` (it has no lengths); sizes are bounded for ``n_targets`` targets."""
     optional = {}
+    limits = order_limits(n_targets)
     for key in ("groups", "ants", "iterations"):
         if fields.raw(key, None) is not None:  # raw() also marks the key as known
-            optional[key] = fields.integer(key, minimum=1)
+            optional[key] = _size(fields, key, None, 1, limits[key])
     settings = OrderSettings(
         solver=fields.string("solver", "maco", choices=ORDER_SOLVERS),  # type: ignore[arg-type]
         preset=fields.string("preset", "tuned", choices=MACO_PRESETS),
         seed=fields.integer("seed", 0, minimum=0),
         **optional,  # type: ignore[arg-type]
     )
+    if settings.solver == "exact" and n_targets > MAX_EXACT_NODES:
+        raise fields.fail(
+            "solver",
+            f"the exact solver handles at most {MAX_EXACT_NODES} targets, this scene has "
+            f'{n_targets}; use solver = "maco"',
+        )
     fields.finish()
     try:
         settings.maco()
@@ -252,21 +274,36 @@ class IKSettings:
         )
 
 
-def parse_ik(fields: Fields, scale: float) -> IKSettings:
-    """Parse ``[ik]`` (lengths in the scene's unit) into SI settings."""
+def parse_ik(fields: Fields, scale: float, n_joints: int | None = None) -> IKSettings:
+    """Parse ``[ik]`` (lengths in the scene's unit) into SI settings.
+
+    Args:
+        fields: The ``[ik]`` table.
+        scale: Metres per file unit.
+        n_joints: The arm's moving joints: ``joint_weights`` must have one per joint, and the
+            swarm's size is bounded by the memory it takes for them.
+    """
+    limits = ik_limits(n_joints or 1)
 
     def optional_int(key: str, minimum: int) -> int | None:
-        return fields.integer(key, minimum=minimum) if fields.has(key) else None
+        return _size(fields, key, None, minimum, limits[key]) if fields.has(key) else None
 
     def optional_float(key: str) -> float | None:
-        return fields.number(key, positive=True) if fields.has(key) else None
+        return fields.number(key, positive=True, maximum=10.0) if fields.has(key) else None
 
     weights = None
     if fields.has("joint_weights"):
         values = fields.vector("joint_weights")
+        if n_joints is not None and len(values) != n_joints:
+            raise fields.fail(
+                "joint_weights",
+                f"expected {n_joints} weights, one per moving joint, got {len(values)}",
+            )
         for i, value in enumerate(values):
-            if value < 0:
-                raise fields.fail(f"joint_weights[{i}]", f"expected a number >= 0, got {value:g}")
+            if not 0 <= value <= 1e6:
+                raise fields.fail(
+                    f"joint_weights[{i}]", f"expected a number in [0, 1e6], got {value:g}"
+                )
         weights = tuple(float(v) for v in values)
     settings = IKSettings(
         solver=fields.string("solver", "qpso", choices=IK_SOLVERS),  # type: ignore[arg-type]
@@ -277,13 +314,13 @@ def parse_ik(fields: Fields, scale: float) -> IKSettings:
         alpha_end=optional_float("alpha_end"),
         patience=optional_int("patience", 1),
         bounds=fields.string("bounds", "reflect", choices=("reflect", "clip")),  # type: ignore[arg-type]
-        movement_weight=fields.number("movement_weight", 10.0, minimum=0.0),
+        movement_weight=fields.number("movement_weight", 10.0, minimum=0.0, maximum=1e6),
         movement_norm=fields.string("movement_norm", "l1", choices=("l1", "l2")),  # type: ignore[arg-type]
         joint_weights=weights,
-        tolerance=fields.number("tolerance", DEFAULT_TOLERANCE / scale, positive=True) * scale,
+        tolerance=fields.length("tolerance", scale, DEFAULT_TOLERANCE / scale, positive=True),
         refine=fields.boolean("refine", True),
         minimize_movement=fields.boolean("minimize_movement", True),
-        restarts=fields.integer("restarts", 40, minimum=0),
+        restarts=_size(fields, "restarts", 40, 0, limits["restarts"]),
         seed=fields.integer("seed", 0, minimum=0),
     )
     fields.finish()
@@ -359,21 +396,35 @@ class PlanSettings:
 
 def parse_plan(fields: Fields, scale: float) -> PlanSettings:
     """Parse ``[plan]`` (lengths in the scene's unit) into SI."""
+    spacing = fields.length("spacing", scale, 1e-3 / scale, positive=True)
+    if spacing < MIN_SPACING_M:
+        raise fields.fail(
+            "spacing",
+            f"expected at least {MIN_SPACING_M / scale:g} {_unit(scale)} ({MIN_SPACING_M:g} m), "
+            f"got {spacing / scale:g}: finer steps only make motions slower to check",
+        )
+    size = PLAN_LIMITS
     settings = PlanSettings(
         method=fields.string("method", "sets", choices=METHODS),  # type: ignore[arg-type]
         motions=fields.string("motions", "any", choices=MOTION_RULES),  # type: ignore[arg-type]
-        line_tolerance=fields.number("line_tolerance", 1e-3 / scale, positive=True) * scale,
+        line_tolerance=fields.length("line_tolerance", scale, 1e-3 / scale, positive=True),
         selection=fields.string("selection", "visits", choices=SELECTION_COUNTS),  # type: ignore[arg-type]
-        set_size=fields.integer("set_size", 8, minimum=1),
-        set_anchors=fields.integer("set_anchors", 8, minimum=0),
-        set_samples=fields.integer("set_samples", 128, minimum=0),
+        set_size=_size(fields, "set_size", 8, 1, size["set_size"]),
+        set_anchors=_size(fields, "set_anchors", 8, 0, size["set_anchors"]),
+        set_samples=_size(fields, "set_samples", 128, 0, size["set_samples"]),
         return_to_start=fields.boolean("return_to_start", False),
-        free_iterations=fields.integer("free_iterations", 10_000, minimum=1),
-        spacing=fields.number("spacing", 1e-3 / scale, positive=True) * scale,
+        free_iterations=_size(fields, "free_iterations", 10_000, 1, size["free_iterations"]),
+        spacing=spacing,
         direction=fields.string("direction", "least_movement", choices=DIRECTIONS),  # type: ignore[arg-type]
-        rescue_seeds=fields.integer("rescue_seeds", 2, minimum=0),
+        rescue_seeds=_size(fields, "rescue_seeds", 2, 0, size["rescue_seeds"]),
         repair_tour=fields.boolean("repair_tour", True),
-        max_repairs=fields.integer("max_repairs", 8, minimum=0),
+        max_repairs=_size(fields, "max_repairs", 8, 0, size["max_repairs"]),
     )
     fields.finish()
     return settings
+
+
+def _unit(scale: float) -> str:
+    from swarmplan.scene.units import METRES_PER_UNIT
+
+    return next((name for name, size in METRES_PER_UNIT.items() if size == scale), "units")

@@ -14,12 +14,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import trimesh
 
 from swarmplan.errors import SceneError
 from swarmplan.geometry import homogeneous, rotation_from_rpy
+from swarmplan.interrupts import import_guarded
+
+if TYPE_CHECKING:
+    import trimesh
 
 
 @dataclass(frozen=True)
@@ -119,6 +123,7 @@ def load_mesh(shape: Mesh, index: int, scene_file: str | Path | None = None) -> 
     Raises:
         SceneError: If the file cannot be read as a triangle mesh (field ``obstacles[i].file``).
     """
+    trimesh = import_guarded("trimesh")  # on first use: its import guards catch Ctrl-C
     where = {"file": str(scene_file) if scene_file else None, "field": f"obstacles[{index}].file"}
     try:
         mesh = trimesh.load(str(shape.file), force="mesh")

@@ -1,0 +1,119 @@
+"""Upper bounds of every size setting (ants, groups, particles, iterations, …) and their memory.
+
+A size setting that is absurd (``ants = 100000000``) would fail only later, as a multi-GB
+allocation or an endless run. Each setting has a hard maximum and, where memory grows with it,
+an estimate of the bytes each unit costs; :func:`check_size` refuses a value above either bound
+with one line that names the memory it would take. The scene sections and the command-line
+overrides (``--ants``, ``--runs``, …) both go through it, so the bounds are the same everywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from swarmplan.errors import InputError
+
+MEMORY_BUDGET_BYTES = 2 * 2**30
+"""Most memory one size setting may make a solver allocate [bytes] (2 GiB)."""
+
+
+@dataclass(frozen=True)
+class SizeLimit:
+    """The bound of one size setting.
+
+    Attributes:
+        maximum: Largest value accepted whatever the memory.
+        bytes_each: Memory one unit costs [bytes] (0: time, not memory, grows with it).
+        each: What one unit is, for the message (e.g. ``"per ant and target"``).
+    """
+
+    maximum: int
+    bytes_each: float = 0.0
+    each: str = ""
+
+    def bound(self) -> int:
+        """The largest value accepted: the hard maximum or what fits in the memory budget."""
+        if self.bytes_each <= 0:
+            return self.maximum
+        return max(1, min(self.maximum, int(MEMORY_BUDGET_BYTES // self.bytes_each)))
+
+
+def _bytes(n: float) -> str:
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if n >= size:
+            return f"{n / size:.3g} {unit}"
+    return f"{n:.0f} bytes"
+
+
+def check_size(value: int, limit: SizeLimit, *, field: str, file: str | None = None) -> int:
+    """Return ``value`` when it is within ``limit``; otherwise raise one line naming the memory.
+
+    Args:
+        value: The setting's value.
+        limit: Its bound.
+        field: The field or option it came from (``order.ants``, ``--ants``).
+        file: The file it came from, if any.
+
+    Raises:
+        InputError: Above the bound (exit 2).
+    """
+    bound = limit.bound()
+    if value <= bound:
+        return value
+    if limit.bytes_each > 0:
+        need = _bytes(value * limit.bytes_each)
+        fit = _bytes(MEMORY_BUDGET_BYTES)
+        raise InputError(
+            f"{value} would take about {need} of memory ({_bytes(limit.bytes_each)} "
+            f"{limit.each}); at most {bound} (about {fit})",
+            file=file,
+            field=field,
+        )
+    raise InputError(f"expected at most {bound}, got {value}", file=file, field=field)
+
+
+def order_limits(n_targets: int) -> dict[str, SizeLimit]:
+    """Bounds of ``[order]``'s sizes for ``n_targets`` targets.
+
+    Memory per ant: its tour, visited flags and choice weights, (n,) each (≈ 32 bytes per
+    target); per group: its increment and best-edge arrays, (n, n) each (≈ 17 bytes per pair).
+    """
+    n = max(int(n_targets), 2)
+    return {
+        "ants": SizeLimit(1_000_000, 32.0 * n, f"per ant for {n} targets"),
+        "groups": SizeLimit(1_000_000, 17.0 * n * n, f"per group for {n} targets"),
+        "iterations": SizeLimit(10_000_000),
+    }
+
+
+def ik_limits(n_joints: int) -> dict[str, SizeLimit]:
+    """Bounds of ``[ik]``'s sizes for an arm of ``n_joints`` moving joints.
+
+    Memory per particle: positions, velocities, bests and batched forward kinematics of every
+    joint frame (≈ 200 bytes per joint).
+    """
+    nq = max(int(n_joints), 1)
+    return {
+        "particles": SizeLimit(1_000_000, 200.0 * nq, f"per particle for {nq} joints"),
+        "iterations": SizeLimit(10_000_000),
+        "patience": SizeLimit(10_000_000),
+        "restarts": SizeLimit(100_000),
+    }
+
+
+PLAN_LIMITS: dict[str, SizeLimit] = {
+    "set_size": SizeLimit(10_000),
+    "set_anchors": SizeLimit(10_000),
+    "set_samples": SizeLimit(1_000_000),
+    "free_iterations": SizeLimit(10_000_000, 400.0, "per tree node of a free-motion search"),
+    "rescue_seeds": SizeLimit(1_000),
+    "max_repairs": SizeLimit(10_000),
+}
+"""Bounds of ``[plan]``'s sizes."""
+
+STUDY_RUNS = SizeLimit(1_000_000)
+"""Most runs per group count of ``swarmplan study``."""
+STUDY_WORKERS = SizeLimit(256)
+"""Most local worker processes of ``swarmplan study``."""
+VIEW_FRAMES = SizeLimit(1_000_000, 2_000.0, "per keyframe")
+"""Most animation keyframes of ``swarmplan view``."""
