@@ -138,6 +138,7 @@ def run_one(problem: TourProblem, spec: RunSpec) -> RunRecord:
         zeta = float(rng.random())
         settings = replace(settings, rho=rho, zeta=zeta, beta=1.0 - zeta)
     result = solve_maco(problem, settings, seed=spec.seed)
+    problem.check_tour(result.order, result.solver)
     return RunRecord(
         groups=spec.groups,
         run=spec.run,

@@ -12,6 +12,7 @@ from swarmplan.ik.tables import format_table
 from swarmplan.planner.ordering import run_order
 from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
+from swarmplan.scene.limits import check_size, order_limits
 from swarmplan.scene.sections import ORDER_SOLVERS
 from swarmplan.tour import MAX_EXACT_NODES, solve_exact
 from swarmplan.tour.maco import PRESETS
@@ -45,6 +46,18 @@ def run(args: argparse.Namespace) -> int:
         if value is not None and value < 1:
             raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
     scene = load_scene(args.scene)
+    n = len(scene.targets)
+    limits = order_limits(n)
+    for name in ("groups", "ants", "iterations"):
+        value = getattr(args, name)
+        if value is not None:
+            check_size(value, limits[name], field=f"--{name}")
+    if args.solver == "exact" and n > MAX_EXACT_NODES:  # refuse before the distance matrix
+        raise InputError(
+            f"the exact solver handles at most {MAX_EXACT_NODES} targets, {scene.path} has {n}; "
+            "use --solver maco",
+            field="--solver",
+        )
     settings = scene.order.with_overrides(
         solver=args.solver,
         preset=args.preset,

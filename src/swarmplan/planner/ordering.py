@@ -35,10 +35,13 @@ def run_order(
         on_improve: Passed to MACO (live viewers).
     """
     if settings.solver == "exact":
-        return solve_exact(problem)
-    if settings.solver == "two-opt":
-        return solve_two_opt(problem)
-    return solve_maco(problem, settings.maco(), seed=settings.seed, on_improve=on_improve)
+        result = solve_exact(problem)
+    elif settings.solver == "two-opt":
+        result = solve_two_opt(problem)
+    else:
+        result = solve_maco(problem, settings.maco(), seed=settings.seed, on_improve=on_improve)
+    problem.check_tour(result.order, result.solver)  # never use a tour that skips targets
+    return result
 
 
 def solve_order(

@@ -670,7 +670,12 @@ def _merge(increments: np.ndarray, mode: str) -> np.ndarray:
         return increments[0]
     if mode == "arithmetic":
         return increments.mean(axis=0)
-    return np.prod(increments, axis=0) ** (1.0 / len(increments))
+    # Π_d Δτ_d^(1/g) as exp(mean(log Δτ_d)): the product itself overflows past a few hundred
+    # groups (3000 groups made every τ inf and every tour "0 0 0 0"); 0 wherever any is 0.
+    positive = np.all(increments > 0, axis=0)
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.where(increments > 0, increments, 1.0))
+    return np.where(positive, np.exp(logs.mean(axis=0)), 0.0)
 
 
 def _update(

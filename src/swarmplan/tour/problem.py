@@ -125,6 +125,27 @@ class TourProblem:
             and np.array_equal(np.sort(o), np.arange(self.n))
         )
 
+    def check_tour(self, order: np.ndarray | list[int], solver: str = "solver") -> None:
+        """Raise unless ``order`` is a permutation of every target starting at :attr:`first`.
+
+        Every tour a solver returns goes through this before anything uses it: a tour that
+        skips targets must never reach a plan as a short, "complete" one.
+
+        Raises:
+            SolverError: Naming the solver and what is wrong with the tour (exit 1).
+        """
+        from swarmplan.errors import SolverError
+
+        o = np.asarray(order)
+        if o.ndim == 1 and o.size and self.is_tour(o):
+            return
+        shown = " ".join(str(int(v)) for v in o.ravel()[:20]) + (" ..." if o.size > 20 else "")
+        raise SolverError(
+            f"the {solver} tour [{shown}] is not a visit of each of the {self.n} targets once "
+            f"from target {self.first}; the result was discarded (a solver bug: please report "
+            "it with the scene; other [order] settings may avoid it)"
+        )
+
     def check_feasible(self) -> None:
         """Raise when a simple necessary condition for a feasible tour fails.
 
