@@ -70,14 +70,19 @@ def read_file_bytes(
 
 
 def _named(exc: OSError, path: Path) -> OSError:
-    """The same OS error, naming ``path`` (a failed ``write`` names no file of its own)."""
-    if exc.filename:
-        return exc
+    """The same OS error naming ``path`` (not the temporary file, which means nothing to a user).
+
+    A failed ``write`` (e.g. EFBIG under ``ulimit -f``) names no file at all.
+    """
     return type(exc)(exc.errno, exc.strerror or str(exc), str(path))
 
 
 def _temporary(path: Path) -> Path:
-    fd, name = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    # The suffix stays last (".plan.x1y2.tmp.json"): writers that infer the format from it
+    # (matplotlib's savefig) write the right one.
+    fd, name = tempfile.mkstemp(
+        prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
+    )
     os.close(fd)
     return Path(name)
 
@@ -91,7 +96,10 @@ def stage(path: Path, write: Callable[[Path], None]) -> Path:
     Raises:
         OSError: Naming ``path`` when the write fails (the temporary file is removed).
     """
-    tmp = _temporary(path)
+    try:
+        tmp = _temporary(path)
+    except OSError as exc:
+        raise _named(exc, path) from None
     try:
         write(tmp)
     except BaseException as exc:

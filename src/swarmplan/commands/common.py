@@ -2,18 +2,20 @@
 
 from __future__ import annotations
 
-import json
+import math
+import re
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
+from swarmplan import strict_json
 from swarmplan.errors import InputError
 from swarmplan.robot import Robot
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import read_toml
+from swarmplan.scene.limits import SizeLimit, check_size
 from swarmplan.scene.units import METRES_PER_UNIT
 
 
@@ -54,19 +56,63 @@ def load_robot_source(spec: str, frame: str | None = None) -> RobotSource:
 
 
 def print_json(obj: Any) -> None:
-    """Write ``obj`` as JSON to stdout (numpy values converted)."""
+    """Write ``obj`` as strict JSON to stdout (numpy values converted, non-finite → null)."""
+    sys.stdout.write(strict_json.dumps(obj, indent=2) + "\n")
 
-    def default(value: Any) -> Any:
-        if isinstance(value, np.ndarray):
-            return value.tolist()
-        if isinstance(value, np.generic):
-            return value.item()
-        if isinstance(value, Path):
-            return str(value)
-        raise TypeError(f"not JSON serialisable: {type(value).__name__}")
 
-    json.dump(obj, sys.stdout, indent=2, default=default)
-    sys.stdout.write("\n")
+def default_out_dir(scene: Scene) -> Path:
+    """``out/<name>``: the scene's name made safe as one folder name (else the file's stem).
+
+    Only letters, digits, ``.``, ``_`` and ``-`` are kept, so a name such as ``../../x`` or
+    ``/etc`` can never lead outside ``out/``.
+    """
+
+    def safe(text: str) -> str:
+        return re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._-")[:100]
+
+    return Path("out") / (safe(scene.name) or safe(Path(scene.path).stem) or "scene")
+
+
+def finite_float(
+    option: str, *, minimum: float | None = None, positive: bool = False
+) -> Callable[[str], float]:
+    """An argparse type: a finite number (``inf`` and ``nan`` refused), optionally bounded.
+
+    Args:
+        option: The option's name for the message, e.g. ``--fps``.
+        minimum: Smallest value accepted.
+        positive: Require a value > 0.
+    """
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise InputError(f"expected a number, got {text!r}", field=option) from None
+        if not math.isfinite(value):
+            raise InputError(f"expected a finite number, got {text!r}", field=option)
+        if positive and value <= 0:
+            raise InputError(f"expected a positive number, got {value:g}", field=option)
+        if minimum is not None and value < minimum:
+            raise InputError(f"expected a number >= {minimum:g}, got {value:g}", field=option)
+        return value
+
+    return parse
+
+
+def size_arg(option: str, limit: SizeLimit, minimum: int = 1) -> Callable[[str], int]:
+    """An argparse type: an integer of at least ``minimum`` within ``limit``."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise InputError(f"expected an integer, got {text!r}", field=option) from None
+        if value < minimum:
+            raise InputError(f"expected an integer >= {minimum}, got {value}", field=option)
+        return check_size(value, limit, field=option)
+
+    return parse
 
 
 def seed_arg(text: str) -> int:
@@ -79,6 +125,6 @@ def seed_arg(text: str) -> int:
         value = int(text)
     except ValueError:
         raise InputError(f"expected a non-negative integer, got {text!r}", field="--seed") from None
-    if value < 0:
-        raise InputError(f"expected a non-negative integer, got {value}", field="--seed")
+    if not 0 <= value <= 2**63 - 1:
+        raise InputError(f"expected an integer in [0, 2**63 - 1], got {text}", field="--seed")
     return value

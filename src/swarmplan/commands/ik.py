@@ -9,14 +9,15 @@ target), 2 on bad input (including a bad ``--order``).
 from __future__ import annotations
 
 import argparse
-import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from swarmplan import files
 from swarmplan.commands.common import print_json, seed_arg
-from swarmplan.errors import InputError
+from swarmplan.commands.progress import StageProgress, add_progress_option
+from swarmplan.errors import InfeasibleError, InputError
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.sections import IK_PRESETS, IK_SOLVERS, IKSettings
 
@@ -41,9 +42,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--preset", choices=IK_PRESETS, help="swarm preset (default: the scene's, paper)"
     )
-    p.add_argument("--seed", type=seed_arg, help="base seed (target k uses seed + k)")
+    p.add_argument(
+        "--seed",
+        type=seed_arg,
+        help="base seed, target k uses seed + k (default: the scene's [ik] seed, 0 if unset)",
+    )
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
     p.add_argument("--csv", metavar="DIR", help="also write table2.csv and table3.csv to DIR")
+    add_progress_option(p)
     p.set_defaults(func=run)
 
 
@@ -117,22 +123,26 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(Path(args.scene))
     order = parse_order(args.order, scene)
     settings = _settings(scene, args)
-    seq = solve_sequence(
-        scene.robot,
-        scene.targets[order],
-        scene.start,
-        settings.solver_settings(),
-        settings.cost(),
-        settings.seed,
-        indices=order,
-        unit_scale=scene.scale,
-    )
+    with StageProgress("swarmplan ik", lines=args.progress) as progress:
+        progress.start("ik", len(order))
+        seq = solve_sequence(
+            scene.robot,
+            scene.targets[order],
+            scene.start,
+            settings.solver_settings(),
+            settings.cost(),
+            settings.seed,
+            indices=order,
+            unit_scale=scene.scale,
+            progress=lambda k, _: progress.step("ik", k + 1, len(order)),
+        )
+        progress.done("ik")
     unit = scene.units
     if args.csv:
         out = Path(args.csv)
         out.mkdir(parents=True, exist_ok=True)
-        (out / "table2.csv").write_text(table2_csv(seq, scene.robot, scene.scale))
-        (out / "table3.csv").write_text(table3_csv(seq, scene.scale, unit))
+        files.write_text(out / "table2.csv", table2_csv(seq, scene.robot, scene.scale))
+        files.write_text(out / "table3.csv", table3_csv(seq, scene.scale, unit))
     if args.json:
         print_json(sequence_json(seq, scene, settings))
     else:
@@ -147,16 +157,17 @@ def run(args: argparse.Namespace) -> int:
             f"total movement {seq.total_movement_deg:.3f} deg, max error "
             f"{seq.max_error / scene.scale:.3e} {unit}, time {seq.time:.2f} s"
         )
-    for step in seq.steps:
-        if step.unreachable:
-            target = np.round(step.result.target / scene.scale, 4).tolist()
-            print(
-                f"swarmplan ik: target {step.index} at {target} {unit} is unreachable: "
-                f"closest {step.result.error / scene.scale:.4g} {unit} (outside the workspace "
-                "or the joint limits)",
-                file=sys.stderr,
-            )
-    return 1 if seq.unreachable else 0
+    bad = [step for step in seq.steps if step.unreachable]
+    if bad:  # exit 1 with one line: the first unreachable target, and how many more
+        step = bad[0]
+        target = np.round(step.result.target / scene.scale, 4).tolist()
+        more = f" (+{len(bad) - 1} more unreachable)" if len(bad) > 1 else ""
+        raise InfeasibleError(
+            f"target {step.index} at {target} {unit} is unreachable: closest "
+            f"{step.result.error / scene.scale:.4g} {unit} (outside the workspace or the joint "
+            f"limits){more}"
+        )
+    return 0
 
 
 def sequence_json(seq, scene: Scene, settings: IKSettings) -> dict:

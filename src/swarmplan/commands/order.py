@@ -7,6 +7,7 @@ import argparse
 import numpy as np
 
 from swarmplan.commands.common import print_json, seed_arg
+from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError
 from swarmplan.ik.tables import format_table
 from swarmplan.planner.ordering import run_order
@@ -36,6 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--iterations", type=int, metavar="N", help="MACO iterations")
     p.add_argument("--seed", type=seed_arg, metavar="S", help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print JSON on stdout")
+    add_progress_option(p)
     p.set_defaults(func=run)
 
 
@@ -66,8 +68,18 @@ def run(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         seed=args.seed,
     )
-    problem = tour_problem(scene)
-    result = run_order(problem, settings)
+    with StageProgress("swarmplan order", lines=args.progress) as progress:
+        progress.start("distance_matrix")
+        problem = tour_problem(scene)
+        progress.done("distance_matrix")
+        iterations = settings.maco().iterations if settings.solver == "maco" else None
+        progress.start(settings.solver, iterations)
+        result = run_order(
+            problem,
+            settings,
+            on_iteration=lambda it, _: progress.step(settings.solver, it, iterations),
+        )
+        progress.done(settings.solver)
     optimal = result.length if result.optimal else None
     if optimal is None and problem.n <= MAX_EXACT_NODES:
         optimal = solve_exact(problem).length

@@ -13,7 +13,8 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from swarmplan.commands.common import seed_arg
+from swarmplan.commands.common import default_out_dir, finite_float, seed_arg
+from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InfeasibleError, InputError
 
 
@@ -27,11 +28,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         "and convergence plots to --out.",
     )
     p.add_argument("scene", help="scene file (TOML)")
-    p.add_argument("--out", metavar="DIR", help="output folder (default: out/<scene name>)")
-    p.add_argument("--seed", type=seed_arg, default=0, help="seed of the stochastic stages")
+    p.add_argument(
+        "--out",
+        metavar="DIR",
+        help="output folder (default: out/<scene name>, the name reduced to letters, digits, "
+        "'.', '_' and '-')",
+    )
+    p.add_argument(
+        "--seed", type=seed_arg, default=0, help="seed of the stochastic stages (default 0)"
+    )
     p.add_argument(
         "--link-margin",
-        type=float,
+        type=finite_float("--link-margin", minimum=0.0),
         metavar="L",
         help="override the scene's [collision] link_margin (scene unit)",
     )
@@ -49,6 +57,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --viz: exit after sending instead of serving until Ctrl+C",
     )
     p.add_argument("--json", action="store_true", help="print plan.json on stdout")
+    add_progress_option(p)
     p.set_defaults(func=run)
 
 
@@ -59,8 +68,10 @@ def run(args: argparse.Namespace) -> int:
     from swarmplan.planner.report import summary
     from swarmplan.scene import load_scene
 
+    if args.no_wait and not (args.viz or args.viz_live):
+        raise InputError("--no-wait only applies with --viz or --viz-live", field="--no-wait")
     scene = load_scene(args.scene)
-    out = Path(args.out) if args.out else Path("out") / scene.name
+    out = Path(args.out) if args.out else default_out_dir(scene)
     try:  # fail before the work, not after it
         out.mkdir(parents=True, exist_ok=True)
         (out / ".write_test").touch()
@@ -70,10 +81,6 @@ def run(args: argparse.Namespace) -> int:
             f"cannot write the output folder {out}: {exc.strerror}", field="--out"
         ) from None
     if args.link_margin is not None:
-        if not args.link_margin >= 0:
-            raise InputError(
-                f"expected a number >= 0, got {args.link_margin:g}", field="--link-margin"
-            )
         collision = replace(scene.collision, link_margin=args.link_margin * scene.scale)
         scene = replace(scene, collision=collision)
     viewer = None
@@ -85,24 +92,20 @@ def run(args: argparse.Namespace) -> int:
         viz.show_scene(viewer, scene)
     live = viz.LiveProgress(viewer, scene) if viewer is not None and args.viz_live else None
 
-    show_progress = sys.stderr.isatty()  # progress for a person; errors stay one line in logs
+    # A bar per stage on a terminal; plain lines in a log only with --progress (exit 1 and 2
+    # print one stderr line, so a log stays clean by default).
+    bars = StageProgress("swarmplan plan", lines=args.progress)
 
     def progress(stage: str, info: dict) -> None:
-        if show_progress and info.get("event") == "start":
-            print(f"[{stage}] ...", file=sys.stderr, flush=True)
-        if show_progress and info.get("event") == "blocked":
-            print(
-                f"[{stage}] the arm cannot follow edges {info['edges']}; ordering again",
-                file=sys.stderr,
-                flush=True,
-            )
+        bars(stage, info)
         if live is not None and "order" in info:
             live.tour(info["order"])
         if live is not None and "configurations" in info:
             live.swarm_configurations(info["configurations"])
 
     try:
-        result = make_plan(scene, seed=args.seed, progress=progress)
+        with bars:
+            result = make_plan(scene, seed=args.seed, progress=progress)
         paths = write_plan(result, out)
         if args.json:
             sys.stdout.write(paths["plan"].read_text(encoding="utf-8"))
@@ -118,7 +121,9 @@ def run(args: argparse.Namespace) -> int:
                 viewer = viz.Viewer.start()
             viz.show_plan(viewer, replay)
             if args.html:
-                print(f"wrote {viz.write_html(viewer, args.html)}", file=sys.stderr)
+                written = viz.write_html(viewer, args.html)
+                if not args.json:  # stdout: stderr holds one line when the plan fails
+                    print(f"wrote {written}")
             if viewer.server is not None and (args.viz or args.viz_live) and not args.no_wait:
                 print("serving the viewer; press Ctrl+C to stop", file=sys.stderr, flush=True)
                 viewer.wait_for_interrupt()

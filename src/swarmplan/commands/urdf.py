@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from swarmplan import files
 from swarmplan.robot.dh import load_dh_table, urdf_string
 
 
@@ -25,8 +26,7 @@ def run(args: argparse.Namespace) -> int:
     """Write the URDF."""
     text = urdf_string(load_dh_table(args.table))
     if args.output:
-        with open(args.output, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        files.write_text(args.output, text)
         print(f"wrote {args.output}", file=sys.stderr)
     else:
         sys.stdout.write(text)

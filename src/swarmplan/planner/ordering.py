@@ -25,7 +25,10 @@ OnImprove = Callable[[int, np.ndarray, float], None]
 
 
 def run_order(
-    problem: TourProblem, settings: OrderSettings, on_improve: OnImprove | None = None
+    problem: TourProblem,
+    settings: OrderSettings,
+    on_improve: OnImprove | None = None,
+    on_iteration: Callable[[int, float], None] | None = None,
 ) -> TourResult:
     """Solve ``problem`` with the solver ``settings`` selects (MACO with its seed by default).
 
@@ -33,13 +36,21 @@ def run_order(
         problem: The tour problem.
         settings: The ``[order]`` section (solver, preset, parameters, seed).
         on_improve: Passed to MACO (live viewers).
+        on_iteration: ``on_iteration(iteration, best_length_m)`` after each MACO iteration
+            (progress bars).
     """
     if settings.solver == "exact":
         result = solve_exact(problem)
     elif settings.solver == "two-opt":
         result = solve_two_opt(problem)
     else:
-        result = solve_maco(problem, settings.maco(), seed=settings.seed, on_improve=on_improve)
+        result = solve_maco(
+            problem,
+            settings.maco(),
+            seed=settings.seed,
+            progress=on_iteration,
+            on_improve=on_improve,
+        )
     problem.check_tour(result.order, result.solver)  # never use a tour that skips targets
     return result
 

@@ -9,14 +9,15 @@ unit). The plan.json schema is documented in the README ("plan.json").
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from swarmplan import strict_json
 from swarmplan.collision import ConfigsCheck
+from swarmplan.files import OutputSet
 from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.planner.result import Motion, Plan
@@ -25,8 +26,22 @@ from swarmplan.scene import Scene
 SCHEMA_VERSION = 1
 
 
+LENGTH_DECIMALS = {"mm": 3, "cm": 4, "m": 6}
+"""Decimals of lengths in messages and tables: 1 µm in every unit (a 0.01 m margin and a
+0.0099 m clearance must not both print as 0.01)."""
+
+
+def length_text(scene: Scene, value_m: float) -> str:
+    """A length [m] in the scene's unit with 1 µm resolution, without the unit."""
+    return f"{value_m / scene.scale:.{LENGTH_DECIMALS.get(scene.units, 6)}f}"
+
+
 def _unit(scene: Scene, value_m: float) -> str:
-    return f"{value_m / scene.scale:.4g} {scene.units}"
+    return f"{length_text(scene, value_m)} {scene.units}"
+
+
+def _plural(count: int, word: str) -> str:
+    return f"{count} {word}" + ("" if count == 1 else "s")
 
 
 def _where(m: Motion) -> str:
@@ -64,29 +79,50 @@ def find_problems(ctx, sequence: SequenceResult, target_check: ConfigsCheck, mot
     """
     scene, checker = ctx.scene, ctx.checker
     out = []
+    start = checker.check(scene.start)
+    if not start.clear:  # say so first: every motion from it fails, not through target 0's fault
+        out.append(
+            f"the start configuration {_not_clear(scene, start, checker.link_margin)}; "
+            "change [robot] start"
+        )
     for step in sequence.steps:
         if step.unreachable:
             out.append(
                 f"target {step.index} is unreachable (residual {_unit(scene, step.result.error)})"
             )
-    for k, (clear, d) in enumerate(zip(target_check.clear, target_check.min_distance, strict=True)):
+    for k, clear in enumerate(target_check.clear):
         if not clear and not sequence.steps[k].unreachable:
-            margin = _unit(scene, checker.link_margin)
             check = checker.check(sequence.steps[k].result.q)
-            pair = f"{check.link} vs {check.obstacle}"
-            if check.self_collision or check.min_distance >= checker.link_margin:
-                what = f"the arm collides with itself ({pair})"
-            else:
-                what = f"the clearest configuration found keeps {_unit(scene, d)} ({pair})"
-            out.append(
-                f"target {sequence.steps[k].index}: {what}, less than link_margin {margin}; "
-                "lower [collision] link_margin (or --link-margin) or move the target"
-            )
+            what = _not_clear(scene, check, checker.link_margin, clearest=True)
+            out.append(f"target {sequence.steps[k].index}: {what}")
     for m in motions:
         line = motion_problem(scene, m, checker.link_margin, ctx.settings.line_tolerance)
         if line is not None:
             out.append(line)
     return tuple(out)
+
+
+def _not_clear(scene: Scene, check: Any, link_margin: float, clearest: bool = False) -> str:
+    """Why a configuration is not clear, with the fix that can help, in one clause.
+
+    A self-collision; a link inside an obstacle ("penetrates": lowering the margin cannot help,
+    the target or the obstacle has to move); or a clearance below ``link_margin`` (lowering it
+    helps).
+    """
+    pair = f"{check.link} vs {check.obstacle}"
+    if check.self_collision or check.min_distance >= link_margin:
+        return f"the arm collides with itself ({pair})"
+    subject = "the clearest configuration found" if clearest else "the arm"
+    if check.min_distance < 0:
+        return (
+            f"{subject}: link {check.link} penetrates {check.obstacle} by "
+            f"{_unit(scene, -check.min_distance)}; move the target or the obstacle"
+        )
+    return (
+        f"{subject} keeps {_unit(scene, check.min_distance)} ({pair}), less than link_margin "
+        f"{_unit(scene, link_margin)}; lower [collision] link_margin (or --link-margin) or move "
+        "the target"
+    )
 
 
 def _finite(value: Any) -> float | None:
@@ -218,8 +254,21 @@ def _plot_order(plan: Plan, path: Path) -> None:
 
     u = plan.scene.to_unit
     fig, ax = plt.subplots(figsize=(6, 4))
-    history = u(plan.tour.history)
-    ax.plot(np.arange(1, len(history) + 1), history, label=f"{plan.tour.solver} best so far")
+    history = np.asarray(u(plan.tour.history), dtype=float)
+    # Iteration 0 is the first iteration's best (there is no tour before it), so a run whose
+    # optimum comes at iteration 1 still shows a line and says so, rather than a bare flat line.
+    iterations = np.arange(0, len(history) + 1)
+    values = np.concatenate([history[:1], history]) if history.size else history
+    if values.size:
+        ax.step(iterations, values, where="post", label=f"{plan.tour.solver} best so far")
+    best = plan.tour.best_iteration
+    if history.size and best <= 1:
+        ax.annotate(
+            f"best tour found at iteration {max(best, 1)}",
+            xy=(0.5, 0.9),
+            xycoords="axes fraction",
+            ha="center",
+        )
     if plan.optimal_length is not None:
         ax.axhline(float(u(plan.optimal_length)), color="k", ls="--", lw=1, label="exact optimum")
     ax.set_xlabel("iteration")
@@ -227,7 +276,7 @@ def _plot_order(plan: Plan, path: Path) -> None:
     ax.set_title(f"Target ordering: {plan.scene.name}")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, format="png")
     plt.close(fig)
 
 
@@ -252,12 +301,17 @@ def _plot_ik(plan: Plan, path: Path) -> None:
     ax.set_title("IK convergence per target (Figure 7 form)")
     ax.legend(fontsize=6, ncol=3)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, format="png")
     plt.close(fig)
 
 
 def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
-    """Write plan.json, joints.csv, positions.csv and the two convergence PNGs.
+    """Write plan.json, joints.csv, positions.csv and the two convergence PNGs, atomically.
+
+    Every file is written to a temporary file in ``out_dir`` first; only when all of them are
+    written are they renamed into place, plan.json last (:class:`~swarmplan.files.OutputSet`).
+    A failure (disk full, a file-size limit, Ctrl-C) leaves the previous outputs as they were
+    and names the file it was writing. plan.json is strict JSON (``null`` for the non-finite).
 
     Returns:
         Output name → path.
@@ -272,15 +326,13 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
         "order_convergence": out / "order_convergence.png",
         "ik_convergence": out / "ik_convergence.png",
     }
-    paths["plan"].write_text(json.dumps(plan_dict(plan, out), indent=1) + "\n", encoding="utf-8")
-    paths["joints"].write_text(
-        table2_csv(plan.sequence, scene.robot, scene.scale), encoding="utf-8"
-    )
-    paths["positions"].write_text(
-        table3_csv(plan.sequence, scene.scale, scene.units), encoding="utf-8"
-    )
-    _plot_order(plan, paths["order_convergence"])
-    _plot_ik(plan, paths["ik_convergence"])
+    text = strict_json.dumps(plan_dict(plan, out), indent=1) + "\n"  # before any file is staged
+    with OutputSet() as outputs:
+        outputs.add_text(paths["joints"], table2_csv(plan.sequence, scene.robot, scene.scale))
+        outputs.add_text(paths["positions"], table3_csv(plan.sequence, scene.scale, scene.units))
+        outputs.add(paths["order_convergence"], lambda tmp: _plot_order(plan, tmp))
+        outputs.add(paths["ik_convergence"], lambda tmp: _plot_ik(plan, tmp))
+        outputs.add_text(paths["plan"], text)  # last: its presence means a complete set
     return paths
 
 
@@ -289,14 +341,15 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
     scene = plan.scene
     u, unit = scene.to_unit, scene.units
     lines = [
-        f"scene {scene.name!r}: {len(plan.order)} targets, robot {scene.robot.source}, "
+        f"scene {scene.name!r}: {_plural(len(plan.order), 'target')}, robot {scene.robot.source}, "
         f"method {plan.method}"
     ]
     length = plan.tour_length
     tour = f"tour ({plan.tour.solver}): {u(length):.4f} {unit} of end-effector path"
     if plan.optimal_length is not None:
-        gap = (plan.tour.length / plan.optimal_length - 1) * 100
-        tour += f", exact optimum {u(plan.optimal_length):.4f} {unit} (gap {gap:.3f} %)"
+        optimum = plan.optimal_length
+        gap = (plan.tour.length / optimum - 1) * 100 if optimum > 0 else 0.0
+        tour += f", exact optimum {u(optimum):.4f} {unit} (gap {gap:.3f} %)"
     lines.append(
         tour + f"; order {' '.join(map(str, plan.order))}" + (" (closed)" if scene.closed else "")
     )
@@ -309,8 +362,8 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
     if plan.arm_blocked and plan.method == "single":
         edges = " ".join(f"{i}-{j}" for i, j in plan.arm_blocked)
         lines.append(
-            f"{len(plan.arm_blocked)} edges blocked for the whole arm (its links cannot follow "
-            f"their straight segment clear of the obstacles): {edges}"
+            f"{_plural(len(plan.arm_blocked), 'edge')} blocked for the whole arm (its links "
+            f"cannot follow their straight segment clear of the obstacles): {edges}"
         )
     if plan.segment_optimal_length is not None:
         lines.append(
@@ -328,7 +381,7 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
                 step.index,
                 f"{u(r.error):.2e}",
                 f"{step.movement_deg:.3f}",
-                f"{u(d):.2f}",
+                length_text(scene, d) if np.isfinite(d) else "-",
                 "yes" if clear else "NO",
                 "UNREACHABLE" if step.unreachable else "",
             ]
@@ -347,8 +400,8 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
             "start" if m.end is None else m.end,
             m.kind,
             len(m.waypoints),
-            f"{u(m.ee_path_length):.1f}",
-            f"{u(m.clearance_bound):.2f}" if np.isfinite(m.clearance_bound) else "-",
+            length_text(scene, m.ee_path_length),
+            length_text(scene, m.clearance_bound) if np.isfinite(m.clearance_bound) else "-",
             "-" if m.kind == "free" else f"{u(m.line_error):.1e}",
             "yes" if m.clear else "NO",
         ]

@@ -300,10 +300,10 @@ def parse_ik(fields: Fields, scale: float, n_joints: int | None = None) -> IKSet
                 f"expected {n_joints} weights, one per moving joint, got {len(values)}",
             )
         for i, value in enumerate(values):
-            if not 0 <= value <= 1e6:
-                raise fields.fail(
-                    f"joint_weights[{i}]", f"expected a number in [0, 1e6], got {value:g}"
-                )
+            if value < 0:
+                raise fields.fail(f"joint_weights[{i}]", f"expected a number >= 0, got {value:g}")
+            if value > 1e6:
+                raise fields.fail(f"joint_weights[{i}]", f"expected a number <= 1e6, got {value:g}")
         weights = tuple(float(v) for v in values)
     settings = IKSettings(
         solver=fields.string("solver", "qpso", choices=IK_SOLVERS),  # type: ignore[arg-type]
