@@ -376,10 +376,23 @@ def test_plan_replay_marks_colliding_motions(viewer, tmp_path):
     html = viewer.static_html()
     commands = decode_commands(html)
     objects = by_path(commands, "set_object")
-    (collision,) = [p for p in objects if p.startswith("/meshcat/swarmplan/collisions/")]
-    assert collision.endswith("/2") and object_color(objects[collision]) == rgb_to_int(
-        COLLIDING_RGB
+    collisions = sorted(p for p in objects if p.startswith("/meshcat/swarmplan/collisions/"))
+    # Motion 2 collides: a red line and a wider band of red points (WebGL lines are 1 px).
+    assert collisions == [
+        "/meshcat/swarmplan/collisions/2/band",
+        "/meshcat/swarmplan/collisions/2/line",
+    ]
+    line = objects["/meshcat/swarmplan/collisions/2/line"]
+    assert object_color(line) == rgb_to_int(COLLIDING_RGB)
+    band = objects["/meshcat/swarmplan/collisions/2/band"]["object"]
+    tour_line = objects["/meshcat/swarmplan/tour/line"]
+    assert band["materials"][0]["size"] > 0 and "size" not in tour_line["object"]["materials"][0]
+    # The start configuration is marked (a cube at the start's end-effector point and a label).
+    marker = by_path(commands, "set_transform")["/meshcat/swarmplan/tour/start/marker"]
+    np.testing.assert_allclose(
+        matrix(marker)[:3, 3], replay.scene.robot.fk(replay.start), atol=1e-6
     )
+    assert "/meshcat/swarmplan/tour/start/label" in objects
     (command,) = [c for c in commands if c["type"] == "set_animation"]
     tool = {a["path"]: a["clip"] for a in command["animations"]}[
         "/meshcat/swarmplan/robot/visuals/tool_0"
@@ -403,7 +416,8 @@ def test_view_command_writes_html(tmp_path, capsys):
     page = tmp_path / "view.html"
     assert main(["view", str(plan), "--html", str(page), "--fps", "15"]) == 0
     out, err = capsys.readouterr()
-    assert re.search(r"^meshcat: http://127\.0\.0\.1:\d+/static/$", out, re.MULTILINE)
+    # The command's own server ends when it exits: its URL would be dead, so it is not shown.
+    assert "meshcat: http" not in out
     assert f"wrote {page}" in out
     assert "34 keyframes" in err
     commands = decode_commands(page.read_text(encoding="utf-8"))

@@ -99,12 +99,66 @@ class RunRecord:
         return d
 
     @classmethod
-    def from_json(cls, d: dict[str, Any], scale: float) -> RunRecord:
-        """Inverse of :meth:`to_json`."""
+    def from_json(
+        cls, d: Any, scale: float, n_targets: int | None = None, first: int | None = None
+    ) -> RunRecord:
+        """Inverse of :meth:`to_json`, validating every field.
+
+        Args:
+            d: One parsed line of ``runs.jsonl``.
+            scale: Metres per scene unit.
+            n_targets: When given, ``order`` must visit each of this many targets once.
+            first: When given, ``order`` must start at this target.
+
+        Raises:
+            ValueError: A record that is not a run of this study (a wrong type, an empty or
+                non-finite history, a length that is not a positive finite number, an order
+                that is not a tour); the caller drops it and runs it again.
+        """
+        if not isinstance(d, dict):
+            raise ValueError("a record is a JSON object")
         fields = {k: d[k] for k in cls.__dataclass_fields__}
-        fields["length"] = float(d["length"]) * scale
-        fields["history"] = [np.inf if v is None else float(v) * scale for v in d["history"]]
+        for key in ("groups", "run", "seed", "best_iteration"):
+            if not _is_int(fields[key]) or fields[key] < 0:
+                raise ValueError(f"{key} must be an integer >= 0")
+        length = _number(d["length"], "length")
+        if not length > 0:
+            raise ValueError("length must be positive")
+        fields["length"] = length * scale
+        history = d["history"]
+        if not isinstance(history, list) or not history:
+            raise ValueError("history must be a non-empty list")
+        fields["history"] = [
+            np.inf if v is None else _number(v, "history") * scale for v in history
+        ]
+        order = d["order"]
+        if not isinstance(order, list) or not order or not all(_is_int(k) for k in order):
+            raise ValueError("order must be a non-empty list of target indices")
+        if n_targets is not None and sorted(order) != list(range(n_targets)):
+            raise ValueError(f"order must visit each of the {n_targets} targets once")
+        if first is not None and order[0] != first:
+            raise ValueError(f"order must start at target {first}")
+        fields["time_s"] = _number(d["time_s"], "time_s")
+        fields["rho"] = _number(d["rho"], "rho")
+        fields["zeta"] = None if d["zeta"] is None else _number(d["zeta"], "zeta")
         return cls(**fields)
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _number(value: Any, key: str) -> float:
+    """A finite float from a JSON number, else :class:`ValueError`."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{key} must be a number")
+    try:
+        value = float(value)
+    except OverflowError:
+        raise ValueError(f"{key} is too large") from None
+    if not np.isfinite(value):
+        raise ValueError(f"{key} must be finite")
+    return value
 
 
 def run_seed(base_seed: int, groups: int, run: int) -> int:

@@ -109,7 +109,7 @@ def size_arg(option: str, limit: SizeLimit, minimum: int = 1) -> Callable[[str],
         except ValueError:
             raise InputError(f"expected an integer, got {text!r}", field=option) from None
         if value < minimum:
-            raise InputError(f"expected an integer >= {minimum}, got {value}", field=option)
+            raise InputError(f"expected at least {minimum}, got {value}", field=option)
         return check_size(value, limit, field=option)
 
     return parse

@@ -12,18 +12,20 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import sys
+import stat
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from swarmplan.commands.common import seed_arg
-from swarmplan.errors import InputError
+from swarmplan import files, strict_json
+from swarmplan.commands.common import seed_arg, size_arg
+from swarmplan.commands.progress import StageProgress, add_progress_option
+from swarmplan.errors import InputError, Interrupted
 from swarmplan.ik.tables import format_table
 from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
+from swarmplan.scene.limits import STUDY_RUNS, STUDY_WORKERS, check_size, order_limits
 from swarmplan.study import (
     PAPER_RESULTS_MM,
     RunRecord,
@@ -54,7 +56,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         "DIR/runs.jsonl (resumable), then write DIR/summary.json and the figures.",
     )
     p.add_argument("scene", help="scene file (TOML)")
-    p.add_argument("--runs", type=int, default=1000, help="runs per group count (default 1000)")
+    p.add_argument(
+        "--runs",
+        type=size_arg("--runs", STUDY_RUNS),
+        default=1000,
+        help="runs per group count (default 1000)",
+    )
     p.add_argument("--groups", default="1,3", help="comma-separated group counts (default 1,3)")
     p.add_argument("--preset", choices=PRESETS, default="paper", help="MACO preset (paper)")
     p.add_argument("--iterations", type=int, metavar="N", help="iterations per run")
@@ -65,10 +72,17 @@ def register(sub: argparse._SubParsersAction) -> None:
         action="store_true",
         help="draw rho ~ U(0,1] and one zeta ~ U[0,1] (beta = 1 - zeta) per run (Section 7.1)",
     )
-    p.add_argument("--workers", type=int, default=2, metavar="K", help="local processes (2)")
+    p.add_argument(
+        "--workers",
+        type=size_arg("--workers", STUDY_WORKERS),
+        default=2,
+        metavar="K",
+        help="local processes (2)",
+    )
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler, e.g. tcp://host:8786")
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
     p.add_argument("--json", action="store_true", help="print the summary as JSON on stdout")
+    add_progress_option(p)
     p.set_defaults(func=run)
 
 
@@ -84,26 +98,50 @@ def _parse_groups(text: str) -> list[int]:
     return groups
 
 
-def _read_runs(path: Path, scale: float) -> list[RunRecord]:
-    """Records already in ``runs.jsonl``; a torn last line (killed mid-write) is dropped."""
+def _read_runs(path: Path, scale: float, n_targets: int, first: int) -> tuple[list[RunRecord], int]:
+    """Records already in ``runs.jsonl``, and how many lines were dropped.
+
+    A line that is not UTF-8, not JSON, or not a valid run of this study (a torn last line,
+    an empty history, an order that is not a tour of the scene's targets) is dropped, and
+    its run is done again; the file is then rewritten without it (atomically), so that
+    appending keeps it valid JSON lines. A run recorded twice keeps its first record.
+    """
     if not path.exists():
-        return []
-    records, bad = [], 0
-    for line in path.read_text(encoding="utf-8").splitlines():
-        if not line.strip():
+        return [], 0
+    if not stat.S_ISREG(path.stat().st_mode):
+        raise InputError("is not a regular file; use another --out", file=str(path))
+    records: dict[tuple[int, int], RunRecord] = {}
+    bad = 0
+    for raw in path.read_bytes().split(b"\n"):
+        if not raw.strip():
             continue
         try:
-            records.append(RunRecord.from_json(json.loads(line), scale))
-        except (ValueError, KeyError, TypeError):
+            record = RunRecord.from_json(json.loads(raw.decode("utf-8")), scale, n_targets, first)
+        except (ValueError, KeyError, TypeError, RecursionError):  # UnicodeDecodeError too
             bad += 1
-    if bad:  # rewrite without the broken lines so appending stays valid JSON lines
-        tmp = path.with_suffix(".tmp")
-        tmp.write_text(
-            "".join(json.dumps(r.to_json(scale)) + "\n" for r in records), encoding="utf-8"
+            continue
+        records.setdefault(record.key, record)
+    if bad:
+        files.write_text(
+            path, "".join(strict_json.dumps(r.to_json(scale)) + "\n" for r in records.values())
         )
-        os.replace(tmp, path)
-        print(f"study: dropped {bad} unreadable line(s) from {path}", file=sys.stderr)
-    return records
+    return list(records.values()), bad
+
+
+def _read_config(path: Path) -> dict | None:
+    """The saved ``study.json``, ``None`` when absent; a broken one is one line (exit 2)."""
+    if not path.exists():
+        return None
+    fix = "delete the folder or use another --out"
+    try:
+        config = json.loads(path.read_bytes().decode("utf-8"))
+    except (ValueError, RecursionError):
+        raise InputError(
+            f"not a study's settings (unreadable JSON); {fix}", file=str(path)
+        ) from None
+    if not isinstance(config, dict):
+        raise InputError(f"not a study's settings (not a JSON object); {fix}", file=str(path))
+    return config
 
 
 def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
@@ -123,21 +161,22 @@ def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
                 f"cannot reach the Dask scheduler {args.scheduler!r}: {exc}", field="--scheduler"
             ) from None
         return client.get_executor(), client
-    if args.workers < 1:
-        raise InputError(f"expected at least 1 worker, got {args.workers}", field="--workers")
     return ProcessPoolExecutor(max_workers=args.workers, initializer=ignore_sigint), None
 
 
 def run(args: argparse.Namespace) -> int:
     """Run (or resume) the study and write its summary and figures."""
     groups = _parse_groups(args.groups)
-    if args.runs < 1:
-        raise InputError(f"expected at least 1 run, got {args.runs}", field="--runs")
     for name in ("iterations", "ants"):
         value = getattr(args, name)
         if value is not None and value < 1:
             raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
     scene = load_scene(args.scene)
+    limits = order_limits(len(scene.targets))
+    for name in ("iterations", "ants"):
+        if getattr(args, name) is not None:
+            check_size(getattr(args, name), limits[name], field=f"--{name}")
+    check_size(groups[-1], limits["groups"], field="--groups")
     scale, unit = scene.scale, scene.units
     settings = MacoSettings.preset(args.preset, iterations=args.iterations, ants=args.ants)
     problem = tour_problem(scene)
@@ -153,8 +192,8 @@ def run(args: argparse.Namespace) -> int:
         "random_params": bool(args.random_params),
     }
     config_path = out / CONFIG_FILE
-    if config_path.exists():
-        old = json.loads(config_path.read_text(encoding="utf-8"))
+    old = _read_config(config_path)
+    if old is not None:
         if old != config:
             differ = sorted(k for k in config if old.get(k) != config[k])
             raise InputError(
@@ -163,42 +202,42 @@ def run(args: argparse.Namespace) -> int:
                 field="--out",
             )
     else:
-        config_path.write_text(json.dumps(config, indent=2) + "\n", encoding="utf-8")
+        files.write_text(config_path, strict_json.dumps(config, indent=2) + "\n")
 
     runs_path = out / RUNS_FILE
     specs = study_specs(settings, groups, args.runs, args.seed, args.random_params)
     wanted = {spec.key for spec in specs}
-    done = {r.key: r for r in _read_runs(runs_path, scale) if r.key in wanted}
+    found, _ = _read_runs(runs_path, scale, problem.n, problem.first)
+    done = {r.key: r for r in found if r.key in wanted}
     pending = [spec for spec in specs if spec.key not in done]
 
     start = time.perf_counter()
     if pending:
-        from tqdm import tqdm
-
         executor, client = _executor(args)
-        bar = tqdm(total=len(specs), initial=len(done), desc="study", unit="run", file=sys.stderr)
+        progress = StageProgress("swarmplan study", lines=args.progress)
+        progress.start("study", len(specs))
+        progress.step("study", len(done), len(specs))
         try:
             with runs_path.open("a", encoding="utf-8") as handle:
 
                 def on_record(record: RunRecord) -> None:
-                    handle.write(json.dumps(record.to_json(scale)) + "\n")
+                    handle.write(strict_json.dumps(record.to_json(scale)) + "\n")
                     handle.flush()
                     done[record.key] = record
-                    bar.update(1)
+                    progress.step("study", len(done), len(specs))
 
                 run_study(problem, pending, executor, on_record)
         except KeyboardInterrupt:
-            bar.close()
-            print(
-                f"study: kept {len(done)} finished runs in {runs_path}; "
-                "run the same command again to resume",
-                file=sys.stderr,
-            )
+            progress.close()
             executor.shutdown(wait=False, cancel_futures=True)
             if client is not None:
                 client.close()
-            raise
-        bar.close()
+            raise Interrupted(
+                f"kept {len(done)} finished runs in {runs_path}; run the same command again "
+                "to resume"
+            ) from None
+        progress.done("study")
+        progress.close()
         executor.shutdown(wait=True)
         if client is not None:
             client.close()
@@ -224,22 +263,33 @@ def run(args: argparse.Namespace) -> int:
         "wall_time_s_this_session": elapsed,
         "groups": per_group,
     }
-    (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
-    plot_convergence(records, out / "fig4_convergence.png", scale, unit, optimal)
-    plot_histogram(records, out / "fig5_histogram.png", scale, unit, optimal)
     best = min(records, key=lambda r: r.length)
-    plot_tour(
-        scene.targets,
-        scene.obstacles,
-        best.order,
-        problem.closed,
-        out / "fig3_best_tour.png",
-        scale,
-        unit,
-        f"best tour: {best.length / scale:.4f} {unit} (g = {best.groups}, seed {best.seed})",
-    )
+    title = f"best tour: {best.length / scale:.4f} {unit} (g = {best.groups}, seed {best.seed})"
+    with files.OutputSet() as outputs:  # summary.json last: its presence means a complete set
+        outputs.add(
+            out / "fig4_convergence.png",
+            lambda tmp: plot_convergence(records, tmp, scale, unit, optimal),
+        )
+        outputs.add(
+            out / "fig5_histogram.png",
+            lambda tmp: plot_histogram(records, tmp, scale, unit, optimal),
+        )
+        outputs.add(
+            out / "fig3_best_tour.png",
+            lambda tmp: plot_tour(
+                scene.targets,
+                scene.obstacles,
+                best.order,
+                problem.closed,
+                tmp,
+                scale,
+                unit,
+                title,
+            ),
+        )
+        outputs.add_text(out / SUMMARY_FILE, strict_json.dumps(summary, indent=2) + "\n")
     if args.json:
-        print(json.dumps(summary, indent=2))
+        print(strict_json.dumps(summary, indent=2))
         return 0
     headers = ["g", "runs", f"mean ({unit})", "std", "best", "median", "worst", "at ref", "paper"]
     rows = [

@@ -15,6 +15,9 @@ from __future__ import annotations
 import argparse
 import sys
 
+from swarmplan.commands.common import finite_float, size_arg
+from swarmplan.scene.limits import VIEW_FRAMES
+
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``view`` sub-command."""
@@ -32,11 +35,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="send to a running meshcat server (e.g. tcp://127.0.0.1:6000) instead of starting one",
     )
     p.add_argument(
-        "--fps", type=float, default=30.0, help="animation keyframes per second (default 30)"
+        "--fps",
+        type=finite_float("--fps", positive=True),
+        default=30.0,
+        help="animation keyframes per second (default 30)",
     )
     p.add_argument(
         "--max-frames",
-        type=int,
+        type=size_arg("--max-frames", VIEW_FRAMES, minimum=2),
         default=900,
         metavar="N",
         help="thin the motion to about N keyframes; target configurations are kept (default 900)",
@@ -51,10 +57,6 @@ def run(args: argparse.Namespace) -> int:
     """Load the plan, draw it, and serve, write or exit."""
     from swarmplan.errors import InputError
 
-    if not args.fps > 0:
-        raise InputError(f"expected a positive number, got {args.fps:g}", field="--fps")
-    if args.max_frames < 2:
-        raise InputError(f"expected at least 2, got {args.max_frames}", field="--max-frames")
     try:
         from swarmplan import viz
     except ImportError as exc:  # pragma: no cover - meshcat is a core dependency
@@ -64,7 +66,9 @@ def run(args: argparse.Namespace) -> int:
     viewer = viz.Viewer.connect(args.zmq_url) if args.zmq_url else viz.Viewer.start()
     with viewer:
         summary = viz.show_plan(viewer, replay, fps=args.fps, max_frames=args.max_frames)
-        print(f"meshcat: {viewer.url}", flush=True)
+        serving = viewer.server is not None and not (args.html or args.no_wait)
+        if serving or args.zmq_url:  # a started server ends with this command: no dead URL
+            print(f"meshcat: {viewer.url}", flush=True)
         print(
             f"animation: {summary.frames} keyframes, {summary.duration_s:.1f} s at "
             f"{summary.fps:g} fps",
@@ -73,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
         if args.html:
             path = viz.write_html(viewer, args.html)
             print(f"wrote {path}", flush=True)
-        if viewer.server is not None and not (args.html or args.no_wait):
+        if serving:
             print("serving the viewer; press Ctrl+C to stop", file=sys.stderr, flush=True)
             viewer.wait_for_interrupt()
     return 0

@@ -39,3 +39,7 @@ def rgb_to_int(rgb: Sequence[float]) -> int:
     """Pack an RGB triple in [0, 1] into the ``0xRRGGBB`` integer three.js expects."""
     r, g, b = (min(255, max(0, round(float(c) * 255))) for c in rgb[:3])
     return (r << 16) | (g << 8) | b
+
+
+START_RGB = (0.12, 0.12, 0.12)
+"""The start configuration's end-effector marker and its "start" label (near black)."""

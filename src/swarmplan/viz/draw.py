@@ -7,8 +7,10 @@ Everything lives under the meshcat path ``swarmplan/``:
 ``swarmplan/robot``             the robot's URDF visuals (Pinocchio's ``MeshcatVisualizer``)
 ``swarmplan/obstacles/<i>``     obstacle ``i`` (:data:`~swarmplan.viz.colors.OBSTACLE_RGB`)
 ``swarmplan/targets/<i>``       target ``i``: a sphere and a camera-facing label with its index
-``swarmplan/tour``              the tour polyline and the approach line from the start
-``swarmplan/collisions/<k>``    end-effector path of motion ``k`` when it is not clear (red)
+``swarmplan/tour``              the tour polyline, the approach line from the start and the
+                                start marker (a dark cube labelled "start")
+``swarmplan/collisions/<k>``    end-effector path of motion ``k`` when it is not clear (red, a
+                                line and a band of points wider than the tour's line)
 ``swarmplan/live``              progress streamed while solving (best tour, swarm points)
 ``swarmplan/floor``, ``/axes``  floor grid on z = 0 and the world axes
 ==============================  ===============================================================
@@ -18,6 +20,7 @@ All positions are metres in the world frame.
 
 from __future__ import annotations
 
+import itertools
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -36,6 +39,7 @@ from swarmplan.viz.colors import (
     FLOOR_RGB,
     LIVE_TOUR_RGB,
     OBSTACLE_RGB,
+    START_RGB,
     SWARM_RGB,
     TARGET_RGB,
     TOUR_RGB,
@@ -200,6 +204,25 @@ def polyline(
     viewer[path].set_object(mg.Line(geometry, mg.LineBasicMaterial(color=rgb_to_int(rgb))))
 
 
+def wide_polyline(
+    viewer: Viewer, path: str, points: np.ndarray, rgb: Sequence[float], width: float
+) -> None:
+    """A polyline that reads as wide: the line at ``path/line`` and a band of points.
+
+    WebGL draws every line one pixel wide whatever its material says, so the band is a point
+    cloud of size ``width`` [m] sampled every ``width / 2`` along the line (``path/band``).
+    """
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    polyline(viewer, f"{path}/line", points, rgb)
+    samples = [points[:1]]
+    for a, b in itertools.pairwise(points):
+        count = max(1, int(np.ceil(np.linalg.norm(b - a) / (0.5 * width))))
+        samples.append(a + np.linspace(0.0, 1.0, count + 1)[1:, None] * (b - a))
+    band = np.vstack(samples).astype(np.float32)
+    colors = np.tile(np.asarray(rgb, dtype=np.float32), (len(band), 1))
+    viewer[f"{path}/band"].set_object(mg.PointCloud(band.T, colors.T, size=width))
+
+
 def show_tour(
     viewer: Viewer,
     scene: Scene,
@@ -208,6 +231,7 @@ def show_tour(
     start_point: np.ndarray | None = None,
     path: str = f"{ROOT}/tour",
     rgb: Sequence[float] = TOUR_RGB,
+    marker: float = 0.012,
 ) -> None:
     """Draw the tour through ``scene.targets`` in ``order`` (closed by default as the scene says).
 
@@ -220,14 +244,23 @@ def show_tour(
             approach line to the first target is drawn too (lighter colour).
         path: meshcat path of the drawing.
         rgb: Line colour.
+        marker: Edge of the start marker's cube [m] (with ``start_point``).
     """
     order = [int(i) for i in order]
     closed = scene.closed if closed is None else closed
     points = np.asarray(scene.targets, float)[order]
     polyline(viewer, f"{path}/line", points, rgb, closed=closed)
-    if start_point is not None and order:
-        approach = np.vstack([np.asarray(start_point, float).reshape(1, 3), points[:1]])
-        polyline(viewer, f"{path}/approach", approach, APPROACH_RGB)
+    if start_point is not None:
+        start = np.asarray(start_point, float).reshape(3)
+        node = viewer[f"{path}/start"]
+        cube = node["marker"]
+        cube.set_object(mg.Box([marker] * 3), mg.MeshPhongMaterial(color=rgb_to_int(START_RGB)))
+        cube.set_transform(_translation(start))
+        node["label"].set_object(text_sprite("start", 6.0 * marker))
+        node["label"].set_transform(_translation(start + np.array([0.0, 0.0, 3.0 * marker])))
+        if order:
+            approach = np.vstack([start.reshape(1, 3), points[:1]])
+            polyline(viewer, f"{path}/approach", approach, APPROACH_RGB)
 
 
 def show_best_tour(viewer: Viewer, scene: Scene, order: Sequence[int]) -> None:
@@ -287,10 +320,11 @@ def write_html(viewer: Viewer, path: str | Path) -> Path:
     Returns:
         The written path.
     """
+    from swarmplan import files
+
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(viewer.static_html(), encoding="utf-8")
-    return path
+    return files.write_text(path, viewer.static_html())
 
 
 def _translation(point: np.ndarray) -> np.ndarray:

@@ -17,13 +17,16 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.errors import InputError
+from swarmplan.files import read_file_bytes
 from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import Fields
 from swarmplan.viz.animation import AnimationSummary, animate, keyframe_indices
-from swarmplan.viz.draw import ROOT, polyline, show_scene, show_tour
+from swarmplan.viz.draw import ROOT, scene_extent, show_scene, show_tour, wide_polyline
 from swarmplan.viz.viewer import Viewer
 
+MAX_PLAN_BYTES = 500 * 2**20
+"""Largest plan.json read [bytes] (500 MiB)."""
 COLLIDING_RGB = (0.90, 0.05, 0.05)
 """End-effector path of a motion the plan reports as not clear (red)."""
 
@@ -34,13 +37,13 @@ class MotionReplay:
 
     Attributes:
         source: Target index it leaves, or ``"start"``.
-        target: Target index it reaches.
+        target: Target index it reaches, or ``"start"``.
         waypoints: Joint values, shape (m, nq) [rad or m].
         clear: Whether the plan found the whole arm clear along it.
     """
 
     source: int | str
-    target: int
+    target: int | str
     waypoints: np.ndarray
     clear: bool
 
@@ -107,13 +110,19 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
     """
     path = Path(path)
     try:
-        table = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise InputError("plan file not found", file=str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read: {exc}", file=str(path)) from None
+        data = read_file_bytes(path, InputError, MAX_PLAN_BYTES, "a plan.json")
+    except InputError as exc:
+        if exc.message == "file not found":
+            raise InputError("plan file not found", file=str(path)) from None
+        raise
+    try:
+        table = json.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise InputError(f"not UTF-8 text (byte {exc.start})", file=str(path)) from None
     except json.JSONDecodeError as exc:
         raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
+    except RecursionError:
+        raise InputError("not a plan: JSON nested too deeply", file=str(path)) from None
     if not isinstance(table, dict):
         raise InputError("expected a JSON object", file=str(path))
     fields = Fields(table, str(path), error=InputError)
@@ -123,6 +132,10 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
     scene = load_scene(scene_path)
     robot = scene.robot
     joints = fields.sub("robot").raw("joints", None)
+    if joints is not None and not (
+        isinstance(joints, list) and all(isinstance(j, str) for j in joints)
+    ):
+        raise fields.fail("robot.joints", f"expected a list of joint names, got {joints!r:.60}")
     if joints is not None and list(joints) != robot.joint_names:
         raise fields.fail(
             "robot.joints",
@@ -144,7 +157,9 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
         source = item.raw("from")
         if source != "start":
             source = int(item.check_number(source, "from", integer=True))
-        target = item.integer("to")
+        target = item.raw("to")
+        if target != "start":  # a return to the start ([plan] return_to_start)
+            target = int(item.check_number(target, "to", integer=True))
         waypoints = item.matrix("waypoints_deg", robot.nq) * factors
         motions.append(MotionReplay(source, target, waypoints, item.boolean("clear", True)))
     return PlanReplay(path, scene, tuple(order), closed, start, tuple(motions))
@@ -168,12 +183,20 @@ def show_plan(
     scene = replay.scene
     robot = scene.robot
     show_scene(viewer, scene, q=replay.start)
-    show_tour(viewer, scene, replay.order, replay.closed, start_point=robot.fk(replay.start))
+    _, size = scene_extent(scene, replay.start)
+    show_tour(
+        viewer,
+        scene,
+        replay.order,
+        replay.closed,
+        start_point=robot.fk(replay.start),
+        marker=0.02 * size,
+    )
     viewer[f"{ROOT}/collisions"].delete()
     for k, motion in enumerate(replay.motions):
         if not motion.clear and len(motion.waypoints):
             trace = robot.fk_batch(motion.waypoints)
-            polyline(viewer, f"{ROOT}/collisions/{k}", trace, COLLIDING_RGB)
+            wide_polyline(viewer, f"{ROOT}/collisions/{k}", trace, COLLIDING_RGB, 0.008 * size)
     waypoints, ends = replay.waypoints()
     keep = keyframe_indices(len(waypoints), max_frames, keep=ends.tolist())
     return animate(viewer, robot, waypoints[keep], fps=fps)
