@@ -83,6 +83,12 @@ def run(args: argparse.Namespace) -> int:
     if args.link_margin is not None:
         collision = replace(scene.collision, link_margin=args.link_margin * scene.scale)
         scene = replace(scene, collision=collision)
+    from swarmplan.planner.report import start_problem
+    from swarmplan.planner.setup import arm_checker
+
+    problem = start_problem(scene, arm_checker(scene))  # before the work, not blamed on a target
+    if problem is not None:
+        raise InfeasibleError(f"{scene.path}: {problem}")
     viewer = None
     if args.viz or args.viz_live or args.zmq_url:
         from swarmplan import viz

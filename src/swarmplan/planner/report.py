@@ -79,12 +79,9 @@ def find_problems(ctx, sequence: SequenceResult, target_check: ConfigsCheck, mot
     """
     scene, checker = ctx.scene, ctx.checker
     out = []
-    start = checker.check(scene.start)
-    if not start.clear:  # say so first: every motion from it fails, not through target 0's fault
-        out.append(
-            f"the start configuration {_not_clear(scene, start, checker.link_margin)}; "
-            "change [robot] start"
-        )
+    problem = start_problem(scene, checker)
+    if problem is not None:  # say so first: every motion from it fails, not target 0's fault
+        out.append(problem)
     for step in sequence.steps:
         if step.unreachable:
             out.append(
@@ -100,6 +97,29 @@ def find_problems(ctx, sequence: SequenceResult, target_check: ConfigsCheck, mot
         if line is not None:
             out.append(line)
     return tuple(out)
+
+
+def start_problem(scene: Scene, checker: Any) -> str | None:
+    """Why the start configuration is not clear, in one line, or ``None`` when it is.
+
+    Checked before planning: a colliding start makes every motion from it fail, which the
+    planner would otherwise report against the first target or the tour.
+    """
+    check = checker.check(scene.start)
+    if check.clear:
+        return None
+    if check.self_collision or check.min_distance >= checker.link_margin:
+        what = f"the arm collides with itself ({check.link} vs {check.obstacle})"
+    elif check.min_distance < 0:
+        what = (
+            f"link {check.link} penetrates {check.obstacle} by {_unit(scene, -check.min_distance)}"
+        )
+    else:
+        what = (
+            f"link {check.link} keeps {_unit(scene, check.min_distance)} from {check.obstacle}, "
+            f"less than link_margin {_unit(scene, checker.link_margin)}"
+        )
+    return f"the start configuration is not clear: {what}; change [robot] start (or the obstacle)"
 
 
 def _not_clear(scene: Scene, check: Any, link_margin: float, clearest: bool = False) -> str:
