@@ -138,7 +138,7 @@ def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.nd
                 unit = "deg" if jkind == "revolute" else _unit_name(scale)
                 raise locked_fields.fail(
                     name,
-                    f"{value:g} {unit} is outside joint {name!r}'s limits "
+                    f"{value:g} {unit} is outside the limits of joint {name!r} "
                     f"[{lo / factor:g}, {hi / factor:g}] {unit}",
                 )
     try:
