@@ -107,7 +107,11 @@ def test_item2_locked_value_outside_limits(tmp_path, capsys):
     scene = write_scene(tmp_path, lambda d: d["robot"].update(locked={"joint1": 1000}))
     code, _, err = run_cli(capsys, ["check", scene])
     assert code == 2
-    assert_one_line(err, "robot.locked.joint1", "1000 deg is outside the limits of joint 'joint1' [-180, 180] deg")
+    assert_one_line(
+        err,
+        "robot.locked.joint1",
+        "1000 deg is outside the limits of joint 'joint1' [-180, 180] deg",
+    )
 
 
 def test_item2_check_json_prints_locked_values_in_file_units(capsys):

@@ -38,6 +38,7 @@ class StageProgress:
         interval_s: Least time between two step lines of one stage [s].
         clock: Monotonic clock [s] (tests pass their own).
         tty: Whether the stream is a terminal (default: ask the stream).
+        bar_interval_s: Least time between two redraws of a bar [s] (tqdm's ``mininterval``).
     """
 
     def __init__(
@@ -48,8 +49,10 @@ class StageProgress:
         interval_s: float = LINE_INTERVAL_S,
         clock: Callable[[], float] = time.monotonic,
         tty: bool | None = None,
+        bar_interval_s: float = 0.1,
     ) -> None:
         self.prefix = prefix
+        self.bar_interval_s = bar_interval_s
         self.stream = stream if stream is not None else sys.stderr
         if tty is None:
             isatty = getattr(self.stream, "isatty", None)
@@ -95,7 +98,12 @@ class StageProgress:
 
             self._close_bar(stage)
             self._bars[stage] = tqdm(
-                total=total, desc=stage, file=self.stream, leave=False, dynamic_ncols=True
+                total=total,
+                desc=stage,
+                file=self.stream,
+                leave=False,
+                dynamic_ncols=True,
+                mininterval=self.bar_interval_s,
             )
         else:
             self._write(f"[{stage}] started" + (f" ({total} steps)" if total else ""))

@@ -1,0 +1,95 @@
+"""Ctrl-C at any moment (issue 13, item 8): exit 130 with one line, no traceback, no outputs.
+
+Subprocesses get SIGINT early (while the heavy modules load: numpy, Pinocchio, and through
+a DH table yourdfpy and trimesh, whose import guards used to swallow it) and mid-run (while
+the planner works). In-process: :func:`swarmplan.interrupts.held_interrupts` keeps a Ctrl-C
+that arrives inside its block and raises it after.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from conftest import ROBOTS, SCENES
+
+from swarmplan.interrupts import held_interrupts
+
+
+def dh_scene(tmp_path: Path) -> Path:
+    """The paper scene with its arm from the DH table (so trimesh is imported on the way)."""
+    text = (SCENES / "paper.toml").read_text()
+    text = text.replace(
+        'urdf = "../robots/table1_arm.urdf"', f'dh = "{ROBOTS / "table1_arm.toml"}"'
+    )
+    path = tmp_path / "paper_dh.toml"
+    path.write_text(text)
+    return path
+
+
+def start(argv: list[str], cwd: Path) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "swarmplan.cli", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=cwd,
+        env=env,
+    )
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.8, 1.5])
+def test_early_ctrl_c_exits_130_with_one_line(tmp_path, delay_s):
+    process = start(["plan", str(dh_scene(tmp_path)), "--out", str(tmp_path / "o")], tmp_path)
+    time.sleep(delay_s)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, (out, err)
+    assert err.strip().splitlines() == ["swarmplan plan: interrupted"], err
+    assert not (tmp_path / "o" / "plan.json").exists()
+
+
+def test_mid_run_ctrl_c_exits_130_with_one_line(tmp_path):
+    process = start(
+        ["plan", str(SCENES / "paper.toml"), "--out", str(tmp_path / "o"), "--progress"], tmp_path
+    )
+    assert process.stderr is not None
+    lines = []
+    for line in process.stderr:  # wait until the planner is at work
+        lines.append(line)
+        if "[configurations] started" in line:
+            break
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=120)
+    err = "".join(lines) + rest
+    assert process.returncode == 130, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] == "swarmplan plan: interrupted"
+    assert not (tmp_path / "o" / "plan.json").exists()
+
+
+def test_commands_do_not_import_trimesh_unless_needed():
+    code = (
+        "import sys; from swarmplan.cli import main; "
+        f"assert main(['check', {str(SCENES / 'paper.toml')!r}]) == 0; "
+        "print('trimesh' in sys.modules, 'yourdfpy' in sys.modules)"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stdout.strip().endswith("False False"), run.stderr
+
+
+def test_held_interrupts_raise_after_the_block():
+    done = []
+    with pytest.raises(KeyboardInterrupt), held_interrupts():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        done.append("the block ran to its end")
+    assert done == ["the block ran to its end"]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
