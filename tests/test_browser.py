@@ -9,7 +9,8 @@ blue-grey by hue and chroma (lighting changes brightness, not hue). WebGL runs o
 Needs ``/usr/bin/chromium`` and the ``playwright`` package (``scripts/install_browser.sh``);
 without them the tests are skipped with a reason saying so (``SWARMPLAN_REQUIRE_BROWSER=1``
 turns the skip into a failure; ``SWARMPLAN_CHROMIUM`` names another Chromium binary).
-Screenshots go to ``out/browser/`` (their paths are printed).
+Screenshots go to ``$TMPDIR/swarmplan-browser/`` (their paths are printed; ``SWARMPLAN_SHOTS``
+names another folder), never into the checkout.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import os
 import selectors
 import subprocess
 import sys
+import tempfile
 import time
 import urllib.error
 import urllib.request
@@ -35,8 +37,7 @@ from swarmplan.viz.colors import OBSTACLE_RGB, ROBOT_RGB, TARGET_RGB
 
 pytestmark = pytest.mark.browser
 
-ROOT = Path(__file__).resolve().parents[1]
-SHOTS = ROOT / "out" / "browser"
+SHOTS = Path(os.environ.get("SWARMPLAN_SHOTS") or Path(tempfile.gettempdir()) / "swarmplan-browser")
 CHROMIUM = os.environ.get("SWARMPLAN_CHROMIUM", DEBIAN_CHROMIUM)
 REQUIRE = os.environ.get("SWARMPLAN_REQUIRE_BROWSER") == "1"  # fail instead of skipping
 VIEWPORT = {"width": 1000, "height": 700}
@@ -136,7 +137,7 @@ def render(browser, url: str, name: str, seeks_s: list[float], expected_meshes: 
     """Open ``url``, wait for the scene, and screenshot it scrubbed to each time in ``seeks_s``.
 
     A screenshot is retaken (for up to 20 s) until both colours show, since SwiftShader may
-    need a few frames after the scene arrives. The first one is saved as ``out/browser/NAME.png``.
+    need a few frames after the scene arrives. The first one is saved as ``SHOTS/NAME.png``.
     """
     from PIL import Image
 
