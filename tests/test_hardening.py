@@ -555,8 +555,8 @@ class _Check:
 @pytest.mark.parametrize(
     ("distance", "wanted", "unwanted"),
     [
-        (-0.0222, "penetrates cylinder A by 22.200 mm; move the target or the obstacle", "lower"),
-        (0.002, "keeps 2.000 mm (link3 vs cylinder A), less than link_margin 5.000 mm", "pene"),
+        (-0.0222, "penetrates cylinder A by 22.2 mm; move the target or the obstacle", "lower"),
+        (0.002, "keeps 2 mm (link3 vs cylinder A), less than link_margin 5 mm", "pene"),
     ],
 )
 def test_item17_advice_depends_on_the_sign(paper_scene, distance, wanted, unwanted):
@@ -600,3 +600,16 @@ def test_item20_lengths_keep_micrometres_in_every_unit(paper_scene):
     metres = replace(paper_scene, units="m", scale=1.0)
     assert length_text(metres, 0.0099) == "0.009900"  # not "0.01" beside a 0.01 m margin
     assert length_text(paper_scene, 0.0020312) == "2.031"
+
+
+def test_item8_12_study_ctrl_c_is_one_line_saying_what_was_kept(tmp_path, capsys, monkeypatch):
+    import swarmplan.commands.study as study
+
+    def interrupted(problem, pending, executor, on_record):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(study, "run_study", interrupted)
+    scene, out = write_scene(tmp_path), tmp_path / "study"
+    code, _, err = run_cli(capsys, [*study_argv(scene, out), "--workers", "1", "--out", out])
+    assert code == 130
+    assert_one_line(err, "swarmplan study: interrupted; kept 0 finished runs", "to resume")

@@ -108,6 +108,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(info)
         return 0
     unit = scene.units
+    decimals = {"mm": 3, "cm": 4, "m": 6}.get(unit, 6)  # 1 µm in every unit
     print(f"scene {scene.name!r} ({scene.path}), lengths in {unit}")
     print(
         f"robot {info['robot']['source']}, end effector {scene.robot.ee_frame!r}"
@@ -128,7 +129,7 @@ def run(args: argparse.Namespace) -> int:
     print(
         format_table(
             ["#", "x", "y", "z"],
-            [[i, *(f"{c:.3f}" for c in p)] for i, p in enumerate(info["targets"])],
+            [[i, *(f"{c:.{decimals}f}" for c in p)] for i, p in enumerate(info["targets"])],
         )
     )
     print(f"{len(scene.obstacles)} obstacles:")

@@ -19,6 +19,7 @@ import numpy as np
 from swarmplan.collision import ArmChecker, check_targets, distance_matrix_from
 from swarmplan.commands.common import print_json
 from swarmplan.ik.tables import format_table
+from swarmplan.planner.report import LENGTH_DECIMALS
 from swarmplan.planner.setup import scene_obstacles
 from swarmplan.scene import Scene, load_scene
 
@@ -113,6 +114,7 @@ def run(args: argparse.Namespace) -> int:
         print_json(info)
         return 0
     unit = info["unit"]
+    decimals = LENGTH_DECIMALS.get(unit, 6)  # 1 µm in every unit
     print(
         f"scene {info['scene']!r}: {info['targets']} targets, margin {info['margin']:g} {unit}, "
         f"link margin {info['link_margin']:g} {unit}"
@@ -120,7 +122,12 @@ def run(args: argparse.Namespace) -> int:
     print(f"{len(info['blocked'])} of {info['pairs']} target pairs blocked (0-based indices):")
     if info["blocked"]:
         rows = [
-            [d["pair"][0], d["pair"][1], ", ".join(d["obstacles"]), f"{d['clearance']:.3f}"]
+            [
+                d["pair"][0],
+                d["pair"][1],
+                ", ".join(d["obstacles"]),
+                f"{d['clearance']:.{decimals}f}",
+            ]
             for d in info["blocked_details"]
         ]
         print(format_table(["i", "j", "blocked by", f"clearance [{unit}]"], rows))
@@ -128,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     rows = [
         [
             t["target"],
-            "-" if t["clearance"] is None else f"{t['clearance']:.3f}",
+            "-" if t["clearance"] is None else f"{t['clearance']:.{decimals}f}",
             t["obstacle"] or "-",
         ]
         for t in info["target_clearance"]
@@ -136,7 +143,7 @@ def run(args: argparse.Namespace) -> int:
     print(format_table(["target", f"clearance [{unit}]", "closest obstacle"], rows))
     s = info["start"]
     where = f"closest: link {s['link']!r} – {s['obstacle']!r}" if s["link"] else "no obstacles"
-    distance = "-" if s["clearance"] is None else f"{s['clearance']:.3f} {unit}"
+    distance = "-" if s["clearance"] is None else f"{s['clearance']:.{decimals}f} {unit}"
     print(f"whole arm at start: {'clear' if s['clear'] else 'NOT clear'}, {distance} ({where})")
     for problem in info["problems"]:
         print(f"problem: {problem}")

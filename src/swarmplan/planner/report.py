@@ -37,7 +37,8 @@ def length_text(scene: Scene, value_m: float) -> str:
 
 
 def _unit(scene: Scene, value_m: float) -> str:
-    return f"{length_text(scene, value_m)} {scene.units}"
+    """A length in a message: 4 significant digits and the unit (0.0099 m stays 0.0099 m)."""
+    return f"{value_m / scene.scale:.4g} {scene.units}"
 
 
 def _plural(count: int, word: str) -> str:
