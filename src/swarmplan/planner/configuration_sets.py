@@ -18,6 +18,11 @@ follows (decisions; the sizes are ``[plan]`` settings):
    by farthest-point sampling in joint space (largest joint difference, at least
    :data:`DISTINCT_RAD` apart), starting from the one that moves least from the start
    configuration, up to ``set_size`` configurations.
+   Before that, every candidate is moved to its **turn nearest the start configuration**: a
+   revolute joint whose limits span more than a full turn (the UR5's ±360°) reaches the same
+   pose at ``q ± 2π``; the turn within the limits nearest the start's value is kept
+   (:func:`nearest_turns`), so no set holds a configuration a full turn away from an
+   equivalent one, and no motion makes a full turn it does not need.
 4. A target with no clear candidate gets the clearance rescue of the single-configuration
    planner (self-motion ascent of the clearance, then paper-preset QPSO with the clearance
    penalty); if that fails too, its set holds the clearest configuration found and is marked not
@@ -89,6 +94,29 @@ def spread(Q: np.ndarray, first: int, size: int, distinct: float = DISTINCT_RAD)
     return np.asarray(chosen, dtype=int)
 
 
+def nearest_turns(
+    Q: np.ndarray, reference: np.ndarray, lower: np.ndarray, upper: np.ndarray, revolute: np.ndarray
+) -> np.ndarray:
+    """Each revolute joint of ``Q`` moved by whole turns to the value nearest ``reference``.
+
+    Only turns that stay within ``[lower, upper]`` are taken; other joints are unchanged. The
+    poses (and every link's placement) are the same.
+
+    Args:
+        Q: Configurations, shape (N, nq) [rad or m].
+        reference: The configuration to be near, shape (nq,).
+        lower: Lower joint limits, shape (nq,).
+        upper: Upper joint limits, shape (nq,).
+        revolute: Which joints are revolute, shape (nq,) bool.
+    """
+    turn = 2.0 * np.pi
+    Q = np.array(Q, dtype=float, copy=True)
+    shifted = Q - turn * np.round((Q - reference) / turn)
+    inside = (shifted >= lower) & (shifted <= upper) & revolute
+    Q[inside] = shifted[inside]
+    return Q
+
+
 def least_movement_solutions(ctx: PlanContext, index: int, anchors: np.ndarray) -> list[np.ndarray]:
     """Least-movement QPSO solutions of target ``index`` from each anchor (reached ones).
 
@@ -144,6 +172,8 @@ def configuration_set(ctx: PlanContext, index: int) -> ConfigurationSet:
         if solutions
         else (projected[error <= tolerance])
     )
+    revolute = np.array([kind == "revolute" for kind in robot.joint_kinds])
+    candidates = nearest_turns(candidates, scene.start, lower, upper, revolute)
     if not len(candidates):  # unreachable: keep the closest configuration found
         best = int(np.argmin(error))
         q = projected[best][None]

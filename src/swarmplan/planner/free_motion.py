@@ -24,11 +24,12 @@ Decisions (OMPL 2.0.1, nanobind bindings; see NOTES.md for the evidence):
   only turn a success into ``None``. Simplification is our own numpy shortcutting driven by a
   ``numpy.random.Generator`` seeded from ``seed`` and bounded by an attempt count, never by time.
 * **Checks.** OMPL checks its edges discretely (``resolution`` x the joint-box diagonal per step,
-  OMPL's ``DiscreteMotionValidator``); our shortcuts use the same discrete check plus
-  ``motion_valid`` on the candidate edge. When ``motion_valid`` is given, every raw OMPL edge is
-  checked with it; an edge it rejects (a thin obstacle between discrete samples) is repaired by
-  re-planning that edge with OMPL at ``repair_refinement`` times the resolution, at most
-  ``max_repairs`` times in total, else ``None``. The final polyline must pass ``motion_valid`` as
+  OMPL's ``DiscreteMotionValidator``); our shortcuts use ``motion_valid`` on the candidate edge
+  when it is given (it proves the whole edge), else the same discrete check. When
+  ``motion_valid`` is given, every raw OMPL edge is checked with it; an edge it rejects (a thin
+  obstacle between discrete samples) is repaired by re-planning that edge with OMPL at
+  ``repair_refinement`` times the resolution, at most ``max_repairs`` times in total, else
+  ``None``. The final polyline must pass ``motion_valid`` as
   a whole (if the simplified one does not, the unsimplified one is tried, else ``None``).
 * **Quiet.** OMPL's log level is set to ``LOG_NONE`` for the duration of each OMPL solve and
   restored after (the wheel's default is ``LOG_DEBUG``). nanobind reports "leaked instances /
@@ -296,8 +297,13 @@ class _Query:
         return all(self.valid(a + delta * (k / n)) for k in _bisection_order(n))
 
     def edge_ok(self, a: np.ndarray, b: np.ndarray, resolution: float) -> bool:
-        """Discrete check of edge a-b, then ``motion_valid`` on it."""
-        return self.discrete_ok(a, b, resolution) and self.motion_ok(np.stack([a, b]))
+        """Edge a-b: ``motion_valid`` when given, else the discrete check.
+
+        ``motion_valid`` proves the whole edge, so the discrete check would add nothing.
+        """
+        if self.motion_valid is not None:
+            return self.valid(b) and self.motion_ok(np.stack([a, b]))
+        return self.discrete_ok(a, b, resolution)
 
     # -- OMPL with repairs ----------------------------------------------------------------------
 
