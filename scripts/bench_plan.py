@@ -14,17 +14,21 @@ total, whether the plan is complete (exit code ``plan`` would give), the execute
 and the joint movement, and per scene the ratio of the two totals. The single method cannot
 plan most clutter (it exits 1 there; its time is still printed, marked ``x``).
 
-Progress goes to stderr; the table to stdout.
+Every plan runs in a child process (the same for both methods), stopped after ``--timeout``
+seconds (300): the single method needs more than that on ``gen60``. Progress goes to stderr;
+the table to stdout.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import sys
 import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+from queue import Empty
 
 import numpy as np
 
@@ -57,16 +61,41 @@ def log(message: str) -> None:
 def load(name: str, method: str, tmp: Path):
     path, margin = SCENES[name]
     if path is None:
-        path = write_scene(tmp / "gen60.toml", 60, 0)
+        path = tmp / "gen60.toml"  # written once by main
     scene = load_scene(path)
     if margin is not None:
         scene = replace(scene, collision=replace(scene.collision, link_margin=margin * scene.scale))
     return replace(scene, plan=replace(scene.plan, method=method))
 
 
-def run(name: str, method: str, seed: int, tmp: Path) -> dict:
-    scene = load(name, method, tmp)
+def run(name: str, method: str, seed: int, tmp: Path, timeout_s: float) -> dict:
+    """One plan in a child process (so a plan that runs too long can be stopped)."""
     log(f"{name} ({method}) ...")
+    spawn = multiprocessing.get_context("spawn")
+    queue = spawn.Queue()
+    child = spawn.Process(target=_child, args=(queue, name, method, seed, tmp))
+    t = time.perf_counter()
+    child.start()
+    try:
+        row = queue.get(timeout=timeout_s)
+    except Empty:
+        child.terminate()
+        row = {"scene": name, "method": method, "ok": False, "timings": {}, "length": np.nan}
+        row |= {"unit": "", "movement": np.nan, "total": np.nan, "timeout": True}
+        log(f"  {name} ({method}): stopped after {timeout_s:.0f} s")
+        return row
+    finally:
+        child.join()
+    row["total"] = time.perf_counter() - t  # includes the child's start (~1-2 s, both methods)
+    return row
+
+
+def _child(queue, name: str, method: str, seed: int, tmp: Path) -> None:
+    queue.put(_plan_once(name, method, seed, tmp))
+
+
+def _plan_once(name: str, method: str, seed: int, tmp: Path) -> dict:
+    scene = load(name, method, tmp)
     t = time.perf_counter()
     try:
         result = plan(scene, seed=seed)
@@ -84,7 +113,8 @@ def run(name: str, method: str, seed: int, tmp: Path) -> dict:
         "scene": name,
         "method": method,
         "ok": ok,
-        "total": total,
+        "plan_s": total,
+        "timeout": False,
         "timings": timings,
         "length": length,
         "unit": scene.units,
@@ -96,6 +126,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenes", default=",".join(SCENES), help=", ".join(SCENES))
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--timeout", type=float, default=300.0, help="most seconds per plan")
     args = ap.parse_args()
     names = [s for s in args.scenes.split(",") if s]
     unknown = [s for s in names if s not in SCENES]
@@ -104,9 +135,10 @@ def main() -> int:
         return 2
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
+        write_scene(Path(tmp) / "gen60.toml", 60, 0)
         for name in names:
             for method in ("sets", "single"):
-                rows.append(run(name, method, args.seed, Path(tmp)))
+                rows.append(run(name, method, args.seed, Path(tmp), args.timeout))
     stages = [s for s in STAGES if any(s in r["timings"] for r in rows)]
     others = sorted({k for r in rows for k in r["timings"]} - set(stages))
     head = f"{'scene':<18} {'method':<7} {'ok':<3}" + "".join(f"{s[:11]:>12}" for s in stages)
@@ -121,6 +153,10 @@ def main() -> int:
         other = sum(t.get(k, 0.0) for k in others)
         line = f"{r['scene']:<18} {r['method']:<7} {'yes' if r['ok'] else 'x':<3}"
         line += "".join(f"{t[s]:>12.2f}" if s in t else f"{'-':>12}" for s in stages)
+        if r["timeout"]:
+            line += f"{'':>8}{'> ' + format(args.timeout, '.0f'):>9}{'':>7}  (stopped)"
+            print(line)
+            continue
         ratio = r["total"] / sets_total[r["scene"]]
         line += f"{other:>8.2f}{r['total']:>9.2f}{ratio:>7.2f}"
         line += f"  {r['length']:>12.4f} {r['unit']:<3}  {r['movement']:>7.1f} °"

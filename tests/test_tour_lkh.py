@@ -148,3 +148,42 @@ def test_bad_arguments(kwargs, words):
     problem = TourProblem.from_points(np.random.default_rng(0).random((8, 2)))
     with pytest.raises(InputError, match=words):
         solve_lkh(problem, **kwargs)
+
+
+@needs_elkai
+def test_order_reports_the_lkh_reference_beyond_the_exact_solver(capsys):
+    """forest30 has 30 targets: ``order --json`` carries LKH's length and the gap to it, equal to
+    a separate LKH solve of the same problem."""
+    import json
+
+    from conftest import SCENES
+
+    from swarmplan.cli import main
+    from swarmplan.scene import load_scene
+
+    scene_file = SCENES / "forest30.toml"
+    assert main(["order", str(scene_file), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert "optimal_length" not in out and out["reference_solver"] == "lkh"
+    lkh = solve_lkh(tour_problem(load_scene(scene_file)), runs=10, seed=0).length * 1e3
+    assert out["reference_length"] == pytest.approx(lkh, rel=1e-12)
+    assert out["reference_gap"] == pytest.approx(out["length"] / lkh - 1, abs=1e-12)
+    assert main(["order", str(scene_file), "--solver", "lkh", "--json"]) == 0
+    own = json.loads(capsys.readouterr().out)
+    assert own["solver"] == "lkh" and own["length"] == pytest.approx(lkh, rel=1e-12)
+    assert "reference_length" not in own
+
+
+def test_order_without_elkai_says_how_to_get_a_reference(monkeypatch, capsys):
+    import json
+
+    from conftest import SCENES
+
+    from swarmplan.cli import main
+
+    monkeypatch.setitem(sys.modules, "elkai", None)
+    assert main(["order", str(SCENES / "forest30.toml"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["reference_length"] is None and out["reference_gap"] is None
+    assert main(["order", str(SCENES / "forest30.toml")]) == 0
+    assert "pip install 'swarmplan[lkh]'" in capsys.readouterr().out

@@ -408,6 +408,38 @@ def test_plan_replay_marks_colliding_motions(viewer, tmp_path):
     assert out.stat().st_size > 100_000  # the viewer script is embedded
 
 
+def test_free_motions_draw_their_end_effector_path(viewer, tmp_path):
+    """A free motion's end-effector path (its joint-space lines through FK, not the straight
+    tour segment) is drawn in its own colour; line motions get none."""
+    import json
+
+    from swarmplan.viz.colors import FREE_RGB
+
+    path = write_fixture_plan(tmp_path, plan_options={"colliding": ()})
+    plan = json.loads(path.read_text())
+    plan["motions"][1]["kind"] = "free"
+    plan["motions"][1]["waypoints_deg"] = plan["motions"][1]["waypoints_deg"][::5]  # 2 lines
+    path.write_text(json.dumps(plan))
+    replay = load_plan_replay(path)
+    assert [m.kind for m in replay.motions] == ["line", "free", "line"]
+    show_plan(viewer, replay)
+    objects = by_path(decode_commands(viewer.static_html()), "set_object")
+    drawn = sorted(p for p in objects if p.startswith("/meshcat/swarmplan/free/"))
+    assert drawn == ["/meshcat/swarmplan/free/1"]
+    line = objects["/meshcat/swarmplan/free/1"]
+    assert object_color(line) == rgb_to_int(FREE_RGB)
+    W = replay.motions[1].waypoints
+    middle = replay.scene.robot.fk(0.5 * (W[0] + W[1]))  # a point between two waypoints
+    position = line["object"]["geometries"][0]["data"]["attributes"]["position"]
+    points = np.frombuffer(position["array"].data, dtype=np.float32).reshape(-1, 3)
+    assert len(points) == 2 * 16 + 1
+    np.testing.assert_allclose(points[8], middle, atol=1e-6)
+    plan["motions"][1]["kind"] = "teleport"
+    path.write_text(json.dumps(plan))
+    with pytest.raises(InputError, match="kind"):
+        load_plan_replay(path)
+
+
 # -- the command ------------------------------------------------------------------------------
 def test_view_command_writes_html(tmp_path, capsys):
     from swarmplan.cli import main

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 import sys
 from collections.abc import Callable
@@ -128,3 +129,11 @@ def seed_arg(text: str) -> int:
     if not 0 <= value <= 2**63 - 1:
         raise InputError(f"expected an integer in [0, 2**63 - 1], got {text}", field="--seed")
     return value
+
+
+def available_cores() -> int:
+    """The cores this process may run on (the default number of worker processes)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1

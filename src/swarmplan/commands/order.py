@@ -15,7 +15,8 @@ from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.scene.limits import check_size, order_limits
 from swarmplan.scene.sections import ORDER_SOLVERS
-from swarmplan.tour import MAX_EXACT_NODES, solve_exact
+from swarmplan.tour import MAX_EXACT_NODES, reference_length, solve_exact
+from swarmplan.tour.lkh import REFERENCE_MISSING
 from swarmplan.tour.maco import PRESETS
 
 
@@ -27,10 +28,14 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Order the scene's targets into the shortest tour whose straight segments "
         "avoid the obstacles (blocked pairs are never used). Options override the scene's "
         f"[order] section. Up to {MAX_EXACT_NODES} targets the exact optimum is computed too, "
-        "and the gap reported.",
+        "and the gap reported; beyond, LKH-3's tour is the reference (with the lkh extra).",
     )
     p.add_argument("scene", help="scene file (TOML)")
-    p.add_argument("--solver", choices=ORDER_SOLVERS, help="maco (default), exact or two-opt")
+    p.add_argument(
+        "--solver",
+        choices=ORDER_SOLVERS,
+        help="maco (default), exact, two-opt or lkh (pip install 'swarmplan[lkh]')",
+    )
     p.add_argument("--preset", choices=PRESETS, help="MACO parameters: paper or tuned (default)")
     p.add_argument("--groups", type=int, metavar="G", help="MACO groups (1 = plain ACS)")
     p.add_argument("--ants", type=int, metavar="N", help="MACO ants per iteration")
@@ -80,9 +85,14 @@ def run(args: argparse.Namespace) -> int:
             on_iteration=lambda it, _: progress.step(settings.solver, it, iterations),
         )
         progress.done(settings.solver)
-    optimal = result.length if result.optimal else None
-    if optimal is None and problem.n <= MAX_EXACT_NODES:
-        optimal = solve_exact(problem).length
+        optimal = result.length if result.optimal else None
+        if optimal is None and problem.n <= MAX_EXACT_NODES:
+            optimal = solve_exact(problem).length
+        reference = None
+        if optimal is None and result.solver != "lkh":
+            progress.start("lkh_reference")
+            reference = reference_length(problem, seed=settings.seed)
+            progress.done("lkh_reference")
     to_unit = scene.to_unit
     if args.json:
         out = {
@@ -101,6 +111,10 @@ def run(args: argparse.Namespace) -> int:
         if optimal is not None:
             out["optimal_length"] = float(to_unit(optimal))
             out["gap"] = _gap(result.length, optimal)
+        elif result.solver != "lkh":  # null: elkai not installed, or LKH found no tour
+            out["reference_solver"] = "lkh"
+            out["reference_length"] = None if reference is None else float(to_unit(reference))
+            out["reference_gap"] = None if reference is None else _gap(result.length, reference)
         out["history"] = [float(v) if np.isfinite(v) else None for v in to_unit(result.history)]
         if result.solver == "maco":
             out["settings"] = result.info
@@ -127,6 +141,14 @@ def run(args: argparse.Namespace) -> int:
     if optimal is not None:
         gap = 100.0 * _gap(result.length, optimal)
         print(f"optimum: {float(to_unit(optimal)):.4f} {unit} (gap {gap:.3f} %)")
+    elif reference is not None:
+        gap = 100.0 * _gap(result.length, reference)
+        print(
+            f"LKH-3 reference (beyond the exact solver's {MAX_EXACT_NODES} targets): "
+            f"{float(to_unit(reference)):.4f} {unit} (gap {gap:.3f} %)"
+        )
+    elif result.solver != "lkh":
+        print(f"no reference length: {REFERENCE_MISSING}")
     return 0
 
 

@@ -13,9 +13,19 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
-from swarmplan.commands.common import default_out_dir, finite_float, seed_arg
+from swarmplan.commands.common import (
+    available_cores,
+    default_out_dir,
+    finite_float,
+    seed_arg,
+    size_arg,
+)
 from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InfeasibleError, InputError
+from swarmplan.scene.limits import STUDY_WORKERS
+
+PARALLEL_MIN_TARGETS = 24
+"""Keep equal to :data:`swarmplan.planner.parallel.PARALLEL_MIN_TARGETS` (a test checks)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -57,6 +67,13 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="with --viz: exit after sending instead of serving until Ctrl+C",
     )
     p.add_argument("--json", action="store_true", help="print plan.json on stdout")
+    p.add_argument(
+        "--workers",
+        type=size_arg("--workers", STUDY_WORKERS),
+        metavar="K",
+        help="processes for the per-target work (default: the cores this process may use; "
+        f"used from {PARALLEL_MIN_TARGETS} targets on; the plan is the same for any K)",
+    )
     add_progress_option(p)
     p.set_defaults(func=run)
 
@@ -111,7 +128,8 @@ def run(args: argparse.Namespace) -> int:
 
     try:
         with bars:
-            result = make_plan(scene, seed=args.seed, progress=progress)
+            workers = args.workers or available_cores()
+            result = make_plan(scene, seed=args.seed, progress=progress, workers=workers)
         paths = write_plan(result, out)
         if args.json:
             sys.stdout.write(paths["plan"].read_text(encoding="utf-8"))

@@ -18,7 +18,14 @@ from swarmplan.errors import InfeasibleError
 from swarmplan.ik import SequenceResult
 from swarmplan.planner.setup import PlanContext
 from swarmplan.scene.sections import OrderSettings
-from swarmplan.tour import TourProblem, TourResult, solve_exact, solve_maco, solve_two_opt
+from swarmplan.tour import (
+    TourProblem,
+    TourResult,
+    solve_exact,
+    solve_lkh,
+    solve_maco,
+    solve_two_opt,
+)
 
 OnImprove = Callable[[int, np.ndarray, float], None]
 """``on_improve(iteration, order, length_m)``: MACO's best tour improved (live viewers)."""
@@ -43,6 +50,8 @@ def run_order(
         result = solve_exact(problem)
     elif settings.solver == "two-opt":
         result = solve_two_opt(problem)
+    elif settings.solver == "lkh":
+        result = solve_lkh(problem, seed=settings.seed)
     else:
         result = solve_maco(
             problem,

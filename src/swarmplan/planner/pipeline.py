@@ -51,13 +51,13 @@ from swarmplan.errors import InfeasibleError
 from swarmplan.ik import IKProblem, IKResult, SequenceResult, SequenceStep
 from swarmplan.planner.configuration_sets import (
     ConfigurationSet,
-    configuration_set,
     least_movement_solutions,
 )
 from swarmplan.planner.configurations import rescue, solve_in_order
 from swarmplan.planner.edges import EdgeBook
 from swarmplan.planner.motions import assemble
 from swarmplan.planner.ordering import order_on_motions
+from swarmplan.planner.parallel import configuration_sets
 from swarmplan.planner.report import find_problems
 from swarmplan.planner.result import Plan, Progress
 from swarmplan.planner.selection import Selection, greedy, select
@@ -69,19 +69,21 @@ from swarmplan.planner.setup import (
 )
 from swarmplan.planner.single import plan_single
 from swarmplan.scene import Scene
-from swarmplan.tour import TourResult, solve_exact
+from swarmplan.tour import TourProblem, TourResult, reference_length, solve_exact
 
 IMPROVE_ROUNDS = 1
 """Rounds of local improvement of the chosen configurations (see :func:`_improve`)."""
 
 
-def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
+def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers: int = 1) -> Plan:
     """Plan the scene end to end.
 
     Args:
         scene: A loaded scene.
         seed: Seed of the stochastic stages (tour solver, IK, free motions).
         progress: Optional callback ``progress(stage, info)``.
+        workers: Processes for the per-target work (configuration sets,
+            :mod:`~swarmplan.planner.parallel`); the plan is the same for any number.
 
     Returns:
         The plan; :attr:`Plan.problems` says why it is not complete and clear, if it is not.
@@ -105,17 +107,23 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
     matrix = timed("distance_matrix", scene_distance_matrix, scene)
     checker = timed("collision_model", arm_checker, scene)
     ctx = PlanContext(scene, checker, clearance_function(checker), matrix, seed, report)
-    method = plan_single if scene.plan.method == "single" else _plan_sets
-    result = method(ctx, timed)
+    if scene.plan.method == "single":
+        result = plan_single(ctx, timed)
+    else:
+        result = _plan_sets(ctx, timed, workers)
     object.__setattr__(result, "timings", timings)
     return result
 
 
-def _plan_sets(ctx: PlanContext, timed: Callable[..., Any]) -> Plan:
+def _plan_sets(ctx: PlanContext, timed: Callable[..., Any], workers: int = 1) -> Plan:
     scene = ctx.scene
     n = len(scene.targets)
+
+    def step(done: int, total: int) -> None:
+        ctx.report("configurations", {"event": "step", "done": done, "total": total})
+
     sets: dict[int, ConfigurationSet] = timed(
-        "configurations", lambda: {i: configuration_set(ctx, i) for i in range(n)}
+        "configurations", configuration_sets, ctx, range(n), workers, step
     )
     hopeless = [i for i in range(n) if not (sets[i].reached and sets[i].clear)]
     if hopeless:
@@ -126,9 +134,11 @@ def _plan_sets(ctx: PlanContext, timed: Callable[..., Any]) -> Plan:
         segment_optimum = timed("exact_order", _segment_optimum, ctx)
     tour = timed("order", order_on_motions, ctx, lambda i, j: book.judge(i, j).cost)
     ctx.report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
-    optimal = None
+    optimal = reference = None
     if ctx.exact_ok:
         optimal = timed("exact_order", _judged_optimum, ctx, book)
+    else:
+        reference = timed("lkh_reference", _judged_reference, ctx, book)
     chosen, baseline, histories = timed("selection", _select, ctx, book, tour)
     if chosen is None:
         order = [int(i) for i in tour.order]
@@ -173,6 +183,7 @@ def _plan_sets(ctx: PlanContext, timed: Callable[..., Any]) -> Plan:
         movement=chosen.movement,
         greedy_movement=None if baseline is None else baseline.movement,
         ordering_length=tour.length,
+        reference_length=reference,
     )
 
 
@@ -186,6 +197,16 @@ def _segment_optimum(ctx: PlanContext) -> float | None:
 
 def _judged_optimum(ctx: PlanContext, book: EdgeBook) -> float:
     """The exact optimum on the edge costs as judged (unjudged edges at their lower bound)."""
+    return solve_exact(_judged_problem(ctx, book)).length
+
+
+def _judged_reference(ctx: PlanContext, book: EdgeBook) -> float | None:
+    """LKH-3's tour on the edge costs as judged [m], or ``None`` (see :func:`reference_length`)."""
+    return reference_length(_judged_problem(ctx, book), seed=ctx.seed)
+
+
+def _judged_problem(ctx: PlanContext, book: EdgeBook) -> TourProblem:
+    """The tour problem on the edge costs as judged (unjudged edges at their lower bound)."""
     from swarmplan.planner.ordering import tour_problem_from
 
     targets = ctx.scene.targets
@@ -195,7 +216,7 @@ def _judged_optimum(ctx: PlanContext, book: EdgeBook) -> float:
     for (i, j), edge in book.edges.items():
         if edge.kind is not None:
             lengths[i, j] = lengths[j, i] = edge.cost
-    return solve_exact(tour_problem_from(ctx, lengths)).length
+    return tour_problem_from(ctx, lengths)
 
 
 def _select(

@@ -22,6 +22,7 @@ from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.planner.result import Motion, Plan
 from swarmplan.scene import Scene
+from swarmplan.tour.lkh import REFERENCE_MISSING
 
 SCHEMA_VERSION = 1
 
@@ -243,6 +244,10 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
             "segment_optimal_length": None
             if plan.segment_optimal_length is None
             else float(u(plan.segment_optimal_length)),
+            "reference_length": None
+            if plan.reference_length is None
+            else float(u(plan.reference_length)),
+            "reference_gap": _reference_gap(plan),
             "arm_blocked": [list(e) for e in plan.arm_blocked],
             "edges": {
                 kind: sorted([i, j] for (i, j), k in plan.edge_kinds.items() if k == kind)
@@ -357,6 +362,16 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
     return paths
 
 
+def _reference_gap(plan: Plan) -> float | None:
+    """The ordering's length over LKH's on the same costs, minus one (``None``: no reference)."""
+    if plan.reference_length is None or plan.ordering_length is None:
+        return None
+    if plan.reference_length <= 0:
+        return 0.0
+    gap = plan.ordering_length / plan.reference_length - 1.0
+    return 0.0 if abs(gap) < 1e-12 else float(gap)
+
+
 def summary(plan: Plan, paths: dict[str, Path]) -> str:
     """The terminal summary of a plan: tour, per-target table, per-motion table, timings."""
     scene = plan.scene
@@ -367,13 +382,23 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
     ]
     length = plan.tour_length
     tour = f"tour ({plan.tour.solver}): {u(length):.4f} {unit} of end-effector path"
-    if plan.optimal_length is not None:
-        optimum = plan.optimal_length
-        gap = (plan.tour.length / optimum - 1) * 100 if optimum > 0 else 0.0
-        tour += f", exact optimum {u(optimum):.4f} {unit} (gap {gap:.3f} %)"
     lines.append(
         tour + f"; order {' '.join(map(str, plan.order))}" + (" (closed)" if scene.closed else "")
     )
+    ordering = plan.tour.length
+    priced = "  ordering's cost (line edges: segment length; free: a free motion's path) "
+    priced += f"{u(ordering):.4f} {unit}"
+    if plan.optimal_length is not None:
+        optimum = plan.optimal_length
+        gap = (ordering / optimum - 1) * 100 if optimum > 0 else 0.0
+        lines.append(priced + f", exact optimum {u(optimum):.4f} {unit} (gap {gap:.3f} %)")
+    elif plan.reference_length is not None:
+        gap = 100 * (_reference_gap(plan) or 0.0)
+        lines.append(
+            priced + f", LKH-3 reference {u(plan.reference_length):.4f} {unit} (gap {gap:.3f} %)"
+        )
+    elif plan.method == "sets":
+        lines.append(priced + f"; no reference length: {REFERENCE_MISSING}")
     if plan.edge_kinds:
         count = {k: sum(v == k for v in plan.edge_kinds.values()) for k in ("line", "free")}
         lines.append(

@@ -98,6 +98,8 @@ class Plan:
             the greedy choice gets stuck).
         ordering_length: The tour's length as the ordering priced it [m] (line edges at their
             segment's length, free edges at their free motion's end-effector path length).
+        reference_length: LKH-3's tour on the same costs [m] where the exact solver cannot run
+            (``None``: it can, or elkai is not installed, or LKH found no tour).
     """
 
     scene: Scene
@@ -119,6 +121,7 @@ class Plan:
     movement: float | None = None
     greedy_movement: float | None = None
     ordering_length: float | None = None
+    reference_length: float | None = None
 
     @property
     def ok(self) -> bool:

@@ -17,7 +17,7 @@ Example::
     margin = 0                 # end-effector segments keep more than this from obstacles
     link_margin = 5            # every link keeps this from obstacles along every motion
     [order]
-    solver = "maco"            # maco | exact | two-opt
+    solver = "maco"            # maco | exact | two-opt | lkh (pip install 'swarmplan[lkh]')
     preset = "tuned"           # paper | tuned (MACO only)
     groups = 3                 # MACO groups (default: the preset's); also ants, iterations
     seed = 0
@@ -128,8 +128,8 @@ def parse_collision(fields: Fields, scale: float) -> CollisionSettings:
 
 # -- [order] ---------------------------------------------------------------------------------
 
-OrderSolver = Literal["maco", "exact", "two-opt"]
-ORDER_SOLVERS: tuple[str, ...] = ("maco", "exact", "two-opt")
+OrderSolver = Literal["maco", "exact", "two-opt", "lkh"]
+ORDER_SOLVERS: tuple[str, ...] = ("maco", "exact", "two-opt", "lkh")
 
 
 @dataclass(frozen=True)
@@ -137,7 +137,8 @@ class OrderSettings:
     """How the targets are ordered.
 
     Attributes:
-        solver: ``maco`` (ACS/MACO), ``exact`` (Held–Karp) or ``two-opt`` (baseline).
+        solver: ``maco`` (ACS/MACO), ``exact`` (Held–Karp), ``two-opt`` (baseline) or ``lkh``
+            (LKH-3 through the optional ``elkai`` package: ``pip install 'swarmplan[lkh]'``).
         preset: MACO parameter preset (``paper`` or ``tuned``).
         groups: MACO groups; ``None`` keeps the preset's.
         ants: MACO ants per iteration; ``None`` keeps the preset's.

@@ -231,16 +231,31 @@ def solve_lkh(
     )
 
 
-def reference_length(problem: TourProblem, *, runs: int = 10, seed: int = 0) -> float | None:
+REFERENCE_MISSING = (
+    "LKH-3 gives the reference beyond the exact solver's reach; "
+    "install it with pip install 'swarmplan[lkh]'"
+)
+"""Why a heuristic tour has no reference length (elkai missing, or LKH found no tour)."""
+
+
+def reference_runs(n: int) -> int:
+    """LKH ``RUNS`` of a reference tour: 10 up to 500 targets, 1 above (5–15 s at 1000)."""
+    return 10 if n <= 500 else 1
+
+
+def reference_length(
+    problem: TourProblem, *, runs: int | None = None, seed: int = 0
+) -> float | None:
     """LKH's tour length [m] as a reference for heuristic results, or ``None``.
 
     ``None`` when elkai is not installed or LKH finds no collision-free tour (a reference is
     extra information: it never fails the caller). Costs as much as :func:`solve_lkh`
-    (about a second at 150 targets; at 1000 pass ``runs=1``: 5–15 s).
+    (about a second at 150 targets with the default :func:`reference_runs`).
     """
     if not lkh_available():
         return None
     try:
+        runs = reference_runs(problem.n) if runs is None else runs
         return solve_lkh(problem, runs=runs, seed=seed).length
     except InfeasibleError:
         return None

@@ -41,5 +41,8 @@ def rgb_to_int(rgb: Sequence[float]) -> int:
     return (r << 16) | (g << 8) | b
 
 
+FREE_RGB = (0.95, 0.55, 0.05)
+"""The end-effector path of a free joint-space motion (orange), beside the tour's straight lines."""
+
 START_RGB = (0.12, 0.12, 0.12)
 """The start configuration's end-effector marker and its "start" label (near black)."""

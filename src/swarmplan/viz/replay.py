@@ -10,6 +10,7 @@ names must match that robot's.
 
 from __future__ import annotations
 
+import itertools
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,13 +23,17 @@ from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import Fields
 from swarmplan.viz.animation import AnimationSummary, animate, keyframe_indices
-from swarmplan.viz.draw import ROOT, scene_extent, show_scene, show_tour, wide_polyline
+from swarmplan.viz.colors import FREE_RGB
+from swarmplan.viz.draw import ROOT, polyline, scene_extent, show_scene, show_tour, wide_polyline
 from swarmplan.viz.viewer import Viewer
 
 MAX_PLAN_BYTES = 500 * 2**20
 """Largest plan.json read [bytes] (500 MiB)."""
 COLLIDING_RGB = (0.90, 0.05, 0.05)
 """End-effector path of a motion the plan reports as not clear (red)."""
+MOTION_KINDS = ("line", "free", "reconfigure")
+FREE_SAMPLES_PER_LINE = 16
+"""End-effector points drawn per joint-space line of a free motion."""
 
 
 @dataclass(frozen=True)
@@ -40,12 +45,14 @@ class MotionReplay:
         target: Target index it reaches, or ``"start"``.
         waypoints: Joint values, shape (m, nq) [rad or m].
         clear: Whether the plan found the whole arm clear along it.
+        kind: ``"line"``, ``"free"`` or ``"reconfigure"`` (plan.json's ``kind``).
     """
 
     source: int | str
     target: int | str
     waypoints: np.ndarray
     clear: bool
+    kind: str = "line"
 
 
 @dataclass(frozen=True)
@@ -73,7 +80,11 @@ class PlanReplay:
         """The replay of a plan in memory (no file round trip)."""
         motions = tuple(
             MotionReplay(
-                "start" if m.start is None else m.start, m.end, np.asarray(m.waypoints), m.clear
+                "start" if m.start is None else m.start,
+                m.end,
+                np.asarray(m.waypoints),
+                m.clear,
+                m.kind,
             )
             for m in plan.motions
         )
@@ -99,6 +110,14 @@ class PlanReplay:
         if not parts:
             return self.start.reshape(1, -1).copy(), np.zeros(0, dtype=int)
         return np.vstack(parts), np.asarray(ends, dtype=int)
+
+
+def free_path(robot, waypoints: np.ndarray) -> np.ndarray:
+    """The end effector's path along a free motion's joint-space lines, (K, 3) [m]."""
+    t = np.linspace(0.0, 1.0, FREE_SAMPLES_PER_LINE + 1)[:-1, None]
+    W = np.asarray(waypoints, dtype=float)
+    Q = np.vstack([*(a + t * (b - a) for a, b in itertools.pairwise(W)), W[-1:]])
+    return robot.fk_batch(Q).copy()
 
 
 def load_plan_replay(path: str | Path) -> PlanReplay:
@@ -161,7 +180,8 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
         if target != "start":  # a return to the start ([plan] return_to_start)
             target = int(item.check_number(target, "to", integer=True))
         waypoints = item.matrix("waypoints_deg", robot.nq) * factors
-        motions.append(MotionReplay(source, target, waypoints, item.boolean("clear", True)))
+        kind = item.string("kind", "line", choices=MOTION_KINDS)
+        motions.append(MotionReplay(source, target, waypoints, item.boolean("clear", True), kind))
     return PlanReplay(path, scene, tuple(order), closed, start, tuple(motions))
 
 
@@ -192,6 +212,10 @@ def show_plan(
         start_point=robot.fk(replay.start),
         marker=0.02 * size,
     )
+    viewer[f"{ROOT}/free"].delete()
+    for k, motion in enumerate(replay.motions):
+        if motion.kind == "free" and len(motion.waypoints) > 1:
+            polyline(viewer, f"{ROOT}/free/{k}", free_path(robot, motion.waypoints), FREE_RGB)
     viewer[f"{ROOT}/collisions"].delete()
     for k, motion in enumerate(replay.motions):
         if not motion.clear and len(motion.waypoints):

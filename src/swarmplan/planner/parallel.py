@@ -1,0 +1,87 @@
+"""Per-target work across processes: the configuration sets of many targets at once.
+
+Each target's set (:func:`~swarmplan.planner.configuration_sets.configuration_set`: QPSO from
+several anchors, self-motion sampling, the clearance rescue) depends only on the scene, the seed
+and the target, so targets are shared out among worker processes and the sets are the same,
+bit for bit, whatever the number of workers.
+
+Decisions: workers are *spawned* (a fresh interpreter that loads the pickled scene and builds
+its own arm checker, single-threaded), never forked: coal and Pinocchio run OpenMP thread pools,
+which do not survive a fork. Starting a worker costs about a second of imports, so the pool is
+used only from :data:`PARALLEL_MIN_TARGETS` targets on; below, or with one worker, the sets are
+computed in this process.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from swarmplan.collision import DistanceMatrix
+from swarmplan.planner.configuration_sets import ConfigurationSet, configuration_set
+from swarmplan.planner.setup import PlanContext, arm_checker, clearance_function
+from swarmplan.scene import Scene
+
+PARALLEL_MIN_TARGETS = 24
+"""Fewest targets for which the configuration sets are computed in worker processes."""
+
+_WORKER_CTX: PlanContext | None = None
+
+
+def _start_worker(scene: Scene, matrix: DistanceMatrix, seed: int) -> None:
+    global _WORKER_CTX
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    checker = arm_checker(scene, n_threads=1)
+    _WORKER_CTX = PlanContext(scene, checker, clearance_function(checker), matrix, seed)
+
+
+def _worker_set(index: int) -> ConfigurationSet:
+    assert _WORKER_CTX is not None, "the worker was not started"
+    return configuration_set(_WORKER_CTX, index)
+
+
+def configuration_sets(
+    ctx: PlanContext,
+    indices: Sequence[int],
+    workers: int = 1,
+    on_done: Callable[[int, int], None] | None = None,
+) -> dict[int, ConfigurationSet]:
+    """The configuration sets of ``indices``, in ``workers`` processes where that pays.
+
+    Args:
+        ctx: The plan's context (its scene and seed are sent to the workers).
+        indices: Target indices.
+        workers: Processes to use (1: this one).
+        on_done: Called as ``on_done(done, total)`` after each set (progress).
+
+    Returns:
+        Target index → its set; the same for any ``workers``.
+    """
+    indices = list(indices)
+    total = len(indices)
+    sets: dict[int, ConfigurationSet] = {}
+    if workers <= 1 or total < PARALLEL_MIN_TARGETS:
+        for k, i in enumerate(indices):
+            sets[i] = configuration_set(ctx, i)
+            if on_done is not None:
+                on_done(k + 1, total)
+        return sets
+    spawn = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(
+        min(workers, total),
+        mp_context=spawn,
+        initializer=_start_worker,
+        initargs=(ctx.scene, ctx.matrix, ctx.seed),
+    ) as pool:
+        try:
+            futures = {pool.submit(_worker_set, i): i for i in indices}
+            for future in as_completed(futures):
+                sets[futures[future]] = future.result()
+                if on_done is not None:
+                    on_done(len(sets), total)
+        except BaseException:  # Ctrl-C or a worker's error: do not wait for the queue
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+    return {i: sets[i] for i in indices}

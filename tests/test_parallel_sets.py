@@ -1,0 +1,37 @@
+"""Configuration sets in worker processes are the sets computed in this one, bit for bit."""
+
+from __future__ import annotations
+
+import numpy as np
+from conftest import SCENES
+
+from swarmplan.commands import plan as plan_command
+from swarmplan.planner import parallel
+from swarmplan.planner.setup import (
+    PlanContext,
+    arm_checker,
+    clearance_function,
+    scene_distance_matrix,
+)
+from swarmplan.scene import load_scene
+
+
+def test_workers_give_the_same_sets():
+    scene = load_scene(SCENES / "pillars24.toml")
+    checker = arm_checker(scene)
+    ctx = PlanContext(scene, checker, clearance_function(checker), scene_distance_matrix(scene), 3)
+    n = len(scene.targets)
+    assert n >= parallel.PARALLEL_MIN_TARGETS  # so the pool is really used
+    steps = []
+    alone = parallel.configuration_sets(ctx, range(n), workers=1)
+    shared = parallel.configuration_sets(ctx, range(n), 2, lambda d, t: steps.append((d, t)))
+    assert list(shared) == list(range(n))
+    assert steps == [(k, n) for k in range(1, n + 1)]
+    for i in range(n):
+        np.testing.assert_array_equal(shared[i].configurations, alone[i].configurations)
+        np.testing.assert_array_equal(shared[i].clearances, alone[i].clearances)
+        assert shared[i].clear == alone[i].clear
+
+
+def test_the_command_line_states_the_same_threshold():
+    assert plan_command.PARALLEL_MIN_TARGETS == parallel.PARALLEL_MIN_TARGETS
