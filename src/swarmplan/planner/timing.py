@@ -1,0 +1,436 @@
+"""Time-parametrise joint-space polylines under per-joint velocity and acceleration limits.
+
+A motion of a plan is a joint-space polyline ``W`` (M, nq) [rad]: the planner checked the straight
+joint-space lines between consecutive waypoints, and the arm is at rest at both ends. This module
+turns a polyline into a trajectory ``q(t)`` with ``|q̇_j| ≤ vmax_j`` and ``|q̈_j| ≤ amax_j`` and
+reports how far the timed path leaves the polyline (``TimedMotion.max_deviation_rad``), so that
+the planner re-checks the executed path whenever it is not the polyline itself
+(:mod:`swarmplan.planner.trajectory`, with :meth:`TimedMotion.path_samples`).
+
+Methods (``TimedMotion.method``)
+--------------------------------
+``"toppra-spline"``
+    TOPP-RA along a natural cubic spline through the waypoints (consecutive duplicates removed)
+    by chord length ``s`` [rad] (:func:`~swarmplan.planner.toppra_paths.spline_geometry`). It
+    passes through every waypoint. Chord length keeps ``|p'(s)| ≈ 1``, which keeps TOPP-RA's
+    numbers scaled (it solved paths down to 1e-8 rad; a [0, 1] parameter failed at 1e-4 rad).
+    ``"natural"``, not ``"clamped"``: a clamped spline has ``p'(s) = 0`` at the ends, and
+    TOPP-RA then exceeded ``amax`` by 2× between gridpoints or, on a finer grid, crawled through
+    the last interval (1.7 s → 32 s). Suits dense *line* motions (≤ 1.7e-3 rad from the polyline
+    on the paper scene); on sparse *free* motions it cuts corners by 0.2–0.4 rad.
+    ``densify_step`` splits long segments first; that pins the spline to the lines (deviation
+    ≈ 0.085 × step) but makes it ring at every corner: it was then no faster than stopping
+    there (median 0.99× at step 0.2 rad, 1.06–1.08× at 0.05 and 0.01 rad), so ``"auto"`` never
+    densifies.
+
+``"toppra-blend"``
+    TOPP-RA along the polyline with every corner replaced by a tangent circular arc (the path
+    model of Kunz & Stilman's time-optimal path following) whose distance from the polyline is
+    exactly ``max_deviation``, shrunk at short segments
+    (:func:`~swarmplan.planner.toppra_paths.blend_geometry`). The deviation is exact, not
+    sampled. Against stopping at every corner of sparse free motions: 1 % faster at 0.001 rad,
+    4 % at 0.01 rad, 22 % at 0.1 rad. A corner that reverses the direction cannot be blended.
+
+``"polyline-rest"``
+    Follows the polyline exactly and comes to rest at every corner (collinear waypoints merged),
+    each straight run with the synchronised time-optimal trapezoid — what TOPP-RA computes on a
+    straight line (tested: within 1 %), in closed form. The fallback: it is the checked path.
+
+``"trapezoid-waypoints"`` / ``"trapezoid-direct"``
+    Baselines: a synchronised trapezoid on every waypoint-to-waypoint line, stopping at every
+    waypoint; one on the straight joint line from start to goal.
+
+``"rest"``
+    One waypoint, or all waypoints identical (within 1e-9 rad): duration 0.
+
+``method="auto"`` (default): a straight polyline gets ``"polyline-rest"`` (time-optimal on a
+line). Otherwise TOPP-RA runs on the spline (if its deviation is within ``max_deviation``) and on
+the blend, and the shortest of those and ``"polyline-rest"`` is returned: within the budget,
+never slower than following the polyline exactly, and a TOPP-RA failure only removes a candidate.
+Both are needed: on smooth synthetic line motions the spline was 2 % faster than the blend; on the
+paper scene's line motions — which turn sharply where the tracking starts and settles at a
+target — the blend was 2–10 % faster and ≥ 25× closer to the polyline.
+
+TOPP-RA set-up (toppra 0.6.10; :mod:`swarmplan.planner.toppra_paths`)
+-------------------------------------------------------------------
+``TOPPRA([JointVelocityConstraint(v), OneSidedJointAcceleration(a)], path, gridpoints=...,
+solver_wrapper="seidel")`` (the only solver installed) and ``compute_parameterization(0, 0)``
+(rest at both ends), with the limits scaled by ``safety`` (default 0.995: 0.2 % of duration).
+
+* Gridpoints are explicit: every spline knot or blend junction, subdivided so that no interval
+  exceeds ``path_length / min_gridpoints`` (default 200: 0.4 % (dense) and 0.04 % (sparse)
+  slower than 3000, at 1/10 and 1/20 of the compute), arcs in steps of at most 0.1 rad.
+* TOPP-RA enforces the limits at gridpoints only; the result is checked at 15 points inside
+  every grid interval against the unscaled limits and failing intervals are refined
+  (1.7 TOPP-RA runs per ``"auto"`` call over both candidates, measured on 20 motions).
+* The result is evaluated as ``q(t) = p(s(t))`` with constant ``s̈`` per grid interval
+  (:class:`~swarmplan.planner.timing_law.PathTiming`), so the timed path is the geometric path.
+
+Caveats: the deviation is a Euclidean joint-space distance (rad; prismatic joints in m), not a
+Cartesian one — a smooth path must be re-checked with the arm. Every profile is bang-bang (no
+jerk limit): ``q̈`` steps at the start, the end and the switch points. IK jitter in the
+waypoints makes interpolating paths slow (1e-4 rad of noise: 44–61 % slower).
+
+Sampling conventions: ``sample`` returns exactly the first waypoint for ``t ≤ 0`` and the last
+for ``t ≥ duration``, with ``q̇ = q̈ = 0`` (the value *at* 0 and at the duration is the at-rest
+one; ``q̈`` steps right after).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from swarmplan.planner.timing_law import (
+    PathTiming,
+    merge_collinear,
+    remove_duplicates,
+    rest_timing,
+    stop_at_waypoints,
+)
+from swarmplan.planner.toppra_paths import (
+    Geometry,
+    ToppraError,
+    blend_geometry,
+    chord_samples,
+    spline_geometry,
+    toppra_timing,
+)
+
+METHODS = ("auto", "toppra-spline", "toppra-blend", "polyline-rest", "trapezoid-waypoints")
+"""Values of ``time_parametrize(method=...)``."""
+
+EXACT_METHODS = ("polyline-rest", "trapezoid-waypoints", "trapezoid-direct", "rest")
+"""Methods whose timed path is the polyline itself (deviation 0)."""
+
+__all__ = [
+    "EXACT_METHODS",
+    "METHODS",
+    "JointLimits",
+    "TimedMotion",
+    "ToppraError",
+    "sample_uniform",
+    "time_parametrize",
+    "trapezoid_direct",
+    "trapezoid_waypoints",
+]
+
+
+@dataclass(frozen=True)
+class JointLimits:
+    """Symmetric per-joint limits.
+
+    Attributes:
+        velocity: Maximum joint speed ``vmax`` [rad/s or m/s], shape (nq,), positive and finite.
+        acceleration: Maximum joint acceleration ``amax`` [rad/s² or m/s²], shape (nq,),
+            positive and finite.
+
+    Raises:
+        ValueError: If a limit is not a 1-D array of positive finite numbers, or the shapes
+            differ.
+    """
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("velocity", "acceleration"):
+            value = np.array(getattr(self, name), dtype=float)
+            if value.ndim != 1 or value.size == 0:
+                raise ValueError(f"JointLimits.{name} must be a 1-D array (nq,), got {value.shape}")
+            bad = ~(np.isfinite(value) & (value > 0))
+            if bad.any():
+                raise ValueError(
+                    f"JointLimits.{name} must be positive and finite; joint(s) "
+                    f"{np.flatnonzero(bad).tolist()} have {value[bad].tolist()}"
+                )
+            value.flags.writeable = False
+            object.__setattr__(self, name, value)
+        if self.velocity.shape != self.acceleration.shape:
+            raise ValueError(
+                f"JointLimits: velocity has shape {self.velocity.shape} but acceleration has "
+                f"{self.acceleration.shape}"
+            )
+
+    @property
+    def nq(self) -> int:
+        """Number of joints."""
+        return self.velocity.size
+
+    def scaled(self, factor: float) -> JointLimits:
+        """Both limits multiplied by ``factor``."""
+        return JointLimits(self.velocity * factor, self.acceleration * factor)
+
+
+@dataclass(frozen=True)
+class TimedMotion:
+    """A timed motion from rest to rest.
+
+    Attributes:
+        duration_s: Duration [s].
+        method: How it was timed (see the module docstring).
+        max_deviation_rad: Largest joint-space distance of the timed path from the polyline
+            [rad]; 0 for methods that follow the polyline exactly (sampled for the spline).
+        max_waypoint_error_rad: Largest distance from an interior waypoint to the timed path
+            [rad]: ~1e-16 for the spline and the exact methods (they pass through every
+            waypoint); for the blend the distance from each corner to its arc, which is larger
+            than the deviation (``r (1/cos(θ/2) − 1)`` against ``r (1 − cos(θ/2))``).
+        compute_time_s: Wall time spent timing the motion [s].
+        n_gridpoints: TOPP-RA gridpoints of the final run (0 for closed-form methods).
+    """
+
+    duration_s: float
+    method: str
+    max_deviation_rad: float
+    max_waypoint_error_rad: float
+    compute_time_s: float
+    n_gridpoints: int
+    _timing: PathTiming = field(repr=False, compare=False)
+    _corners: np.ndarray = field(repr=False, compare=False)
+    _geometry: Geometry | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def exact(self) -> bool:
+        """Whether the timed path is the polyline itself (its lines were checked)."""
+        return self._geometry is None
+
+    def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Positions, velocities and accelerations at times ``t``.
+
+        Args:
+            t: Times [s] (flattened); outside ``[0, duration_s]`` the motion holds its start or
+                end at rest.
+
+        Returns:
+            ``(q, qd, qdd)``, each (len(t), nq) [rad, rad/s, rad/s²]: exactly the first (last)
+            waypoint with zero velocity and acceleration at ``t ≤ 0`` (``t ≥ duration_s``).
+        """
+        return self._timing.sample(t)
+
+    def path_samples(self, weights: np.ndarray, allowance: float) -> tuple[np.ndarray, np.ndarray]:
+        """Configurations along the timed path, close enough that its chords stand for it.
+
+        For the exact methods these are the polyline's corners (the chords *are* the path).
+        For a TOPP-RA path: samples such that every configuration of the path is within
+        ``err`` (per joint) of the matching point of a chord between consecutive samples, with
+        ``err @ weights ≤ allowance`` (:func:`~swarmplan.planner.toppra_paths.chord_samples`).
+
+        Args:
+            weights: Per joint, how far a point of the arm moves per unit of joint motion
+                [m/rad] (lever arms).
+            allowance: Largest such distance in the workspace [m].
+
+        Returns:
+            ``(Q, err)``: samples (K, nq) from the first waypoint to the last, and per chord
+            the joint-wise bound (K − 1, nq) [rad] (zeros for the exact methods).
+        """
+        if self._geometry is None:
+            C = self._corners
+            return C.copy(), np.zeros((max(len(C) - 1, 0), C.shape[1]))
+        Q, err = chord_samples(self._geometry, weights, allowance)
+        Q[0], Q[-1] = self._corners[0], self._corners[-1]
+        return Q, err
+
+
+def sample_uniform(
+    motion: TimedMotion, rate_hz: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Sample a motion at a fixed rate, including both ends.
+
+    Args:
+        motion: The timed motion.
+        rate_hz: Sampling rate [Hz].
+
+    Returns:
+        ``(t, q, qd, qdd)``: times ``0, 1/rate_hz, 2/rate_hz, …`` and ``duration_s`` (appended
+        unless it is within 1e-9 s of the last one, which it then replaces) [s], and the
+        samples, each (len(t), nq).
+    """
+    if not rate_hz > 0:
+        raise ValueError(f"rate_hz must be positive, got {rate_hz}")
+    T = motion.duration_s
+    t = np.arange(int(np.floor(T * rate_hz)) + 1) / rate_hz
+    if T - t[-1] > 1e-9:
+        t = np.append(t, T)
+    else:
+        t[-1] = T
+    return (t, *motion.sample(t))
+
+
+def _check_waypoints(waypoints: np.ndarray, limits: JointLimits) -> np.ndarray:
+    W = np.array(waypoints, dtype=float)
+    if W.ndim == 1:
+        W = W[None, :]
+    if W.ndim != 2 or W.shape[0] == 0 or W.shape[1] != limits.nq:
+        raise ValueError(
+            f"waypoints must have shape (M, {limits.nq}) with M ≥ 1, got {np.shape(waypoints)}"
+        )
+    if not np.isfinite(W).all():
+        raise ValueError("waypoints must be finite (found NaN or inf)")
+    return W
+
+
+def _motion(
+    timing: PathTiming,
+    method: str,
+    t_start: float,
+    corners: np.ndarray,
+    geometry: Geometry | None = None,
+    n_gridpoints: int = 0,
+) -> TimedMotion:
+    deviation = 0.0 if geometry is None else geometry.deviation
+    waypoint_error = 0.0 if geometry is None else geometry.waypoint_error
+    return TimedMotion(
+        timing.duration,
+        method,
+        deviation,
+        waypoint_error,
+        time.perf_counter() - t_start,
+        n_gridpoints,
+        timing,
+        corners,
+        geometry,
+    )
+
+
+def _rest(W: np.ndarray, t_start: float) -> TimedMotion:
+    return _motion(rest_timing(W[0], W[-1]), "rest", t_start, W[[0, -1]])
+
+
+def _exact(W: np.ndarray, limits: JointLimits, method: str, t_start: float) -> TimedMotion:
+    timing = stop_at_waypoints(W, limits.velocity, limits.acceleration)
+    return _motion(timing, method, t_start, W)
+
+
+def trapezoid_waypoints(waypoints: np.ndarray, limits: JointLimits) -> TimedMotion:
+    """Baseline: a synchronised trapezoid on each waypoint-to-waypoint line, stopping at each.
+
+    Args:
+        waypoints: Polyline (M, nq) [rad].
+        limits: Joint limits.
+
+    Returns:
+        A motion with method ``"trapezoid-waypoints"`` (``"rest"`` if it does not move) that
+        follows the polyline exactly.
+    """
+    t_start = time.perf_counter()
+    given = _check_waypoints(waypoints, limits)
+    W = remove_duplicates(given)
+    if len(W) < 2:
+        return _rest(given, t_start)
+    return _exact(W, limits, "trapezoid-waypoints", t_start)
+
+
+def trapezoid_direct(q_start: np.ndarray, q_goal: np.ndarray, limits: JointLimits) -> TimedMotion:
+    """Baseline: one synchronised trapezoid on the straight joint line from start to goal.
+
+    Args:
+        q_start: Start configuration (nq,) [rad].
+        q_goal: Goal configuration (nq,) [rad].
+        limits: Joint limits.
+
+    Returns:
+        A motion with method ``"trapezoid-direct"`` (``"rest"`` if start = goal); its polyline
+        is that one line, so its deviation is 0.
+    """
+    t_start = time.perf_counter()
+    given = _check_waypoints(np.stack([q_start, q_goal]), limits)
+    W = remove_duplicates(given)
+    if len(W) < 2:
+        return _rest(given, t_start)
+    return _exact(W, limits, "trapezoid-direct", t_start)
+
+
+def _smooth(
+    geometry: Geometry,
+    W: np.ndarray,
+    limits: JointLimits,
+    method: str,
+    safety: float,
+    min_gridpoints: int,
+    t_start: float,
+) -> TimedMotion:
+    timing, n = toppra_timing(
+        geometry, W, limits.velocity, limits.acceleration, safety, min_gridpoints
+    )
+    return _motion(timing, method, t_start, W, geometry, n)
+
+
+def time_parametrize(
+    waypoints: np.ndarray,
+    limits: JointLimits,
+    *,
+    method: str = "auto",
+    max_deviation: float = 1e-2,
+    densify_step: float | None = None,
+    safety: float = 0.995,
+    min_gridpoints: int = 200,
+) -> TimedMotion:
+    """Time a rest-to-rest motion along a joint-space polyline.
+
+    Args:
+        waypoints: Polyline (M, nq) [rad]; the robot was checked on the straight lines between
+            consecutive waypoints.
+        limits: Joint limits.
+        method: One of :data:`METHODS` (see the module docstring).
+        max_deviation: Budget [rad] for the distance of the timed path from the polyline
+            (``"auto"``), and the deviation of each blend arc (``"toppra-blend"``).
+        densify_step: ``"toppra-spline"`` only: split segments longer than this [rad] before
+            splining (None: spline through the waypoints as given).
+        safety: Factor in (0, 1) on the limits given to TOPP-RA (headroom for the limits
+            between gridpoints, which are checked against the unscaled limits).
+        min_gridpoints: TOPP-RA grid intervals are at most path length / min_gridpoints.
+
+    Returns:
+        The timed motion.
+
+    Raises:
+        ValueError: Bad waypoints, method or parameters.
+        ToppraError: ``method`` is ``"toppra-spline"`` or ``"toppra-blend"`` and TOPP-RA
+            found no parametrisation within the limits, or the blend is unavailable (a corner
+            reverses the direction).
+    """
+    t_start = time.perf_counter()
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; use one of {METHODS}")
+    if not 0 < safety < 1:
+        raise ValueError(f"safety must be in (0, 1) (headroom between gridpoints), got {safety}")
+    if not max_deviation > 0:
+        raise ValueError(f"max_deviation must be positive, got {max_deviation}")
+    if densify_step is not None and not densify_step > 0:
+        raise ValueError(f"densify_step must be positive or None, got {densify_step}")
+    given = _check_waypoints(waypoints, limits)
+    W = remove_duplicates(given)
+    if len(W) < 2:
+        return _rest(given, t_start)
+    if method == "trapezoid-waypoints":
+        return _exact(W, limits, method, t_start)
+    if method == "toppra-spline":
+        geometry = spline_geometry(W, densify_step)
+        return _smooth(geometry, W, limits, method, safety, min_gridpoints, t_start)
+    C = merge_collinear(W)
+    if method == "toppra-blend":
+        blend = blend_geometry(C, max_deviation)
+        if blend is None:
+            raise ToppraError("no blend: a corner of the polyline reverses the direction")
+        return _smooth(blend, W, limits, method, safety, min_gridpoints, t_start)
+    exact = _exact(C, limits, "polyline-rest", t_start)
+    if method == "polyline-rest" or len(C) == 2:
+        return exact
+    candidates = [
+        (spline_geometry(W, None), "toppra-spline"),
+        (blend_geometry(C, max_deviation), "toppra-blend"),
+    ]
+    best = exact
+    for geometry, name in candidates:
+        if geometry is None or geometry.deviation > max_deviation * (1 + 1e-9):  # rounding
+            continue
+        try:
+            smooth = _smooth(geometry, W, limits, name, safety, min_gridpoints, t_start)
+        except ToppraError:
+            continue
+        if smooth.duration_s < best.duration_s:
+            best = smooth
+    return replace(best, compute_time_s=time.perf_counter() - t_start)
