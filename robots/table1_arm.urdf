@@ -196,35 +196,35 @@
     <child link="link1"/>
     <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10.0" velocity="2.0" lower="-3.141592653589793" upper="3.141592653589793"/>
+    <limit effort="10.0" velocity="3.141592653589793" lower="-3.141592653589793" upper="3.141592653589793"/>
   </joint>
   <joint name="joint2" type="revolute">
     <parent link="link1"/>
     <child link="link2"/>
     <origin xyz="0.0 0.0 0.06" rpy="1.5707963267948966 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10.0" velocity="2.0" lower="0.0" upper="2.6179938779914944"/>
+    <limit effort="10.0" velocity="3.141592653589793" lower="0.0" upper="2.6179938779914944"/>
   </joint>
   <joint name="joint3" type="revolute">
     <parent link="link2"/>
     <child link="link3"/>
     <origin xyz="0.2 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10.0" velocity="2.0" lower="-1.5707963267948966" upper="1.5707963267948966"/>
+    <limit effort="10.0" velocity="3.141592653589793" lower="-1.5707963267948966" upper="1.5707963267948966"/>
   </joint>
   <joint name="joint4" type="revolute">
     <parent link="link3"/>
     <child link="link4"/>
     <origin xyz="0.12 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10.0" velocity="2.0" lower="-2.356194490192345" upper="2.356194490192345"/>
+    <limit effort="10.0" velocity="3.9269908169872414" lower="-2.356194490192345" upper="2.356194490192345"/>
   </joint>
   <joint name="joint5" type="revolute">
     <parent link="link4"/>
     <child link="link5"/>
     <origin xyz="0.06 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
-    <limit effort="10.0" velocity="2.0" lower="-1.3962634015954636" upper="1.3962634015954636"/>
+    <limit effort="10.0" velocity="3.9269908169872414" lower="-1.3962634015954636" upper="1.3962634015954636"/>
   </joint>
   <joint name="tool_joint" type="fixed">
     <parent link="link5"/>

@@ -61,21 +61,36 @@ def describe_obstacle(shape, scene: Scene) -> dict:
 
 def summary(scene: Scene) -> dict:
     """The scene summary as a JSON-ready dict (lengths in the scene's unit, angles in deg)."""
+    from swarmplan.planner.setup import joint_limits
+
     robot = scene.robot
     lower = scene.joint_values_to_display(robot.lower)
     upper = scene.joint_values_to_display(robot.upper)
+    limits = joint_limits(scene)  # per second and per second², in the display units
+    vmax = scene.joint_values_to_display(limits.velocity)
+    amax = scene.joint_values_to_display(limits.acceleration)
     return {
         "scene": scene.name,
         "unit": scene.units,
         "robot": {"source": robot.source, "ee_frame": robot.ee_frame, "locked": robot.locked},
         "joints": [
-            {"name": n, "kind": k, "lower": float(lo), "upper": float(hi), "start": float(s)}
-            for n, k, lo, hi, s in zip(
+            {
+                "name": n,
+                "kind": k,
+                "lower": float(lo),
+                "upper": float(hi),
+                "start": float(s),
+                "max_velocity": float(v),
+                "max_acceleration": float(a),
+            }
+            for n, k, lo, hi, s, v, a in zip(
                 robot.joint_names,
                 robot.joint_kinds,
                 lower,
                 upper,
                 scene.joint_values_to_display(scene.start),
+                vmax,
+                amax,
                 strict=True,
             )
         ],
@@ -100,10 +115,16 @@ def run(args: argparse.Namespace) -> int:
         + (f", locked {info['robot']['locked']}" if scene.robot.locked else "")
     )
     rows = [
-        [j["name"], j["kind"], f"{j['lower']:.3f}", f"{j['upper']:.3f}", f"{j['start']:.3f}"]
+        [
+            j["name"],
+            j["kind"],
+            *(f"{j[k]:.3f}" for k in ("lower", "upper", "start")),
+            *(f"{j[k]:.1f}" for k in ("max_velocity", "max_acceleration")),
+        ]
         for j in info["joints"]
     ]
-    print(format_table(["joint", "kind", "lower", "upper", "start"], rows))
+    headers = ["joint", "kind", "lower", "upper", "start", "max vel. /s", "max acc. /s²"]
+    print(format_table(headers, rows))
     print(f"(revolute joints in deg, prismatic in {unit})")
     x, y, z = info["start_position"]
     print(f"start end-effector position: ({x:.4f}, {y:.4f}, {z:.4f}) {unit}")

@@ -25,8 +25,10 @@ from swarmplan.collision import (
     mesh_obstacle,
     sphere_obstacle,
 )
+from swarmplan.errors import SceneError
 from swarmplan.ik import ClearanceFn
 from swarmplan.planner.result import Progress
+from swarmplan.planner.timing import JointLimits
 from swarmplan.robot import Robot
 from swarmplan.scene import Box, Cylinder, Mesh, Obstacle, Scene, Sphere
 from swarmplan.scene.sections import PlanSettings
@@ -96,6 +98,48 @@ def tour_problem(scene: Scene, lengths: np.ndarray | None = None) -> TourProblem
         first=scene.tour.first,
         points=scene.targets,
     )
+
+
+DEFAULT_ACCELERATION_PER_VELOCITY = 2.0
+"""Acceleration limit of a joint whose scene gives none, per unit of its speed limit [1/s]:
+``amax = 2 vmax``, full speed from rest in 0.5 s. URDFs carry no acceleration limits; this is
+our default, conservative for the stock arms (UR5: 6.3 rad/s², where ur_moveit_config chose
+5 rad/s² and notes the arm itself limits torques, not accelerations; Panda: 4.35–5.2 rad/s²,
+where libfranka allows 7.5–20 rad/s²). Scenes state their own with ``[robot]
+max_acceleration``."""
+
+
+def joint_limits(scene: Scene) -> JointLimits:
+    """The joint speed and acceleration limits the scene's motions are timed with (SI).
+
+    Speed: the scene's ``[robot] max_velocity`` where given, else the URDF's
+    (:attr:`~swarmplan.robot.Robot.velocity_limit`). Acceleration: the scene's ``[robot]
+    max_acceleration``, else :data:`DEFAULT_ACCELERATION_PER_VELOCITY` × the speed limit.
+
+    Raises:
+        SceneError: A joint has no usable speed limit (the URDF has none, or 0) and the scene
+            gives none (exit 2, naming ``robot.max_velocity``).
+    """
+    robot = scene.robot
+    given = scene.joint_limits
+    if given.velocity is not None:
+        velocity = np.array(given.velocity, dtype=float)
+    else:
+        velocity = robot.velocity_limit
+        usable = (velocity > 0) & np.isfinite(velocity)
+        missing = [n for n, ok in zip(robot.joint_names, usable, strict=True) if not ok]
+        if missing:
+            raise SceneError(
+                f"the robot's URDF gives no velocity limit for {', '.join(missing)}; "
+                "give [robot] max_velocity (deg/s; one number or one per moving joint)",
+                file=str(scene.path),
+                field="robot.max_velocity",
+            )
+    if given.acceleration is not None:
+        acceleration = np.array(given.acceleration, dtype=float)
+    else:
+        acceleration = DEFAULT_ACCELERATION_PER_VELOCITY * velocity
+    return JointLimits(velocity, acceleration)
 
 
 def clearance_function(checker: ArmChecker) -> ClearanceFn:

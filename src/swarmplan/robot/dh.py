@@ -30,6 +30,11 @@ A DH file is TOML::
     alpha = 90
     offset = 0                   # optional θ offset
     limits = [-180, 180]
+    max_velocity = 180           # optional joint speed limit [deg/s], written to the URDF
+
+A row without ``max_velocity`` gets the table's ``velocity`` (a top-level key in rad/s, default
+2.0, kept for older tables). The URDF's ``<limit velocity=…>`` is what the planner times motions
+with (:func:`swarmplan.planner.setup.joint_limits`).
 """
 
 from __future__ import annotations
@@ -63,6 +68,7 @@ class DHJoint:
         lower: Lower joint limit [rad].
         upper: Upper joint limit [rad].
         name: Joint name in the URDF.
+        velocity: Speed limit [rad/s]; ``None`` takes the table's ``velocity``.
     """
 
     d: float
@@ -72,6 +78,7 @@ class DHJoint:
     lower: float
     upper: float
     name: str
+    velocity: float | None = None
 
 
 @dataclass(frozen=True)
@@ -87,7 +94,7 @@ class DHTable:
         tool_radius: Radius of the tool sphere at the end effector [m] (0: none).
         ee_frame: Name of the end-effector link / frame at the origin of DH frame n.
         effort: Effort limit written to every joint [N·m].
-        velocity: Velocity limit written to every joint [rad/s].
+        velocity: Velocity limit written to every joint without its own [rad/s].
     """
 
     name: str
@@ -157,6 +164,7 @@ def load_dh_table(path: str | Path) -> DHTable:
         limits = row.vector("limits", 2)
         if not limits[0] < limits[1]:
             raise row.fail("limits", f"expected lower < upper, got {limits.tolist()}")
+        speed = row.number("max_velocity", positive=True) if row.has("max_velocity") else None
         joints.append(
             DHJoint(
                 d=row.number("d") * s,
@@ -166,6 +174,7 @@ def load_dh_table(path: str | Path) -> DHTable:
                 lower=float(np.deg2rad(limits[0])),
                 upper=float(np.deg2rad(limits[1])),
                 name=row.string("name", f"joint{i + 1}"),
+                velocity=None if speed is None else float(np.deg2rad(speed)),
             )
         )
         row.finish()
@@ -263,7 +272,7 @@ def dh_to_urdf(table: DHTable) -> yourdfpy.URDF:
                 axis=np.array([0.0, 0.0, 1.0]),
                 limit=yourdfpy.Limit(
                     effort=table.effort,
-                    velocity=table.velocity,
+                    velocity=table.velocity if joint.velocity is None else joint.velocity,
                     lower=joint.lower,
                     upper=joint.upper,
                 ),

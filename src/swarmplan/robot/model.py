@@ -283,6 +283,16 @@ class Robot:
         return self.model.upperPositionLimit.copy()
 
     @property
+    def velocity_limit(self) -> np.ndarray:
+        """The URDF's velocity limit of each moving joint [rad/s or m/s], shape (nq,).
+
+        Pinocchio's ``model.velocityLimit`` (the ``<limit velocity=…>`` attributes): ``inf``
+        where a joint has no ``<limit>`` element, ``0`` where the URDF writes 0. Such joints have
+        no usable limit; :func:`swarmplan.planner.setup.joint_limits` then asks the scene for one.
+        """
+        return np.asarray(self.model.velocityLimit, dtype=float).copy()
+
+    @property
     def frame_names(self) -> list[str]:
         """Names of every frame of the (reduced) model."""
         return [f.name for f in self.model.frames]

@@ -24,11 +24,13 @@ from swarmplan.scene.fields import Fields, read_toml
 from swarmplan.scene.sections import (
     CollisionSettings,
     IKSettings,
+    JointLimitSettings,
     OrderSettings,
     PlanSettings,
     TourSettings,
     parse_collision,
     parse_ik,
+    parse_joint_limits,
     parse_order,
     parse_plan,
     parse_tour,
@@ -57,6 +59,8 @@ class Scene:
         order: ``[order]``: the tour solver and its parameters.
         ik: ``[ik]``: the IK solver, its cost and parameters.
         plan: ``[plan]``: how the planner builds motions.
+        joint_limits: ``[robot] max_velocity`` / ``max_acceleration`` (SI, ``None`` where not
+            given; resolved with the URDF's by :func:`swarmplan.planner.setup.joint_limits`).
     """
 
     path: Path
@@ -72,6 +76,7 @@ class Scene:
     order: OrderSettings = field(default_factory=OrderSettings)
     ik: IKSettings = field(default_factory=IKSettings)
     plan: PlanSettings = field(default_factory=PlanSettings)
+    joint_limits: JointLimitSettings = field(default_factory=JointLimitSettings)
 
     @property
     def closed(self) -> bool:
@@ -92,7 +97,9 @@ class Scene:
         return np.asarray(q, dtype=float) * self.robot.display_factors(self.scale)
 
 
-def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.ndarray]:
+def _load_robot(
+    section: Fields, base: Path, scale: float
+) -> tuple[Robot, np.ndarray, JointLimitSettings]:
     sources = [k for k in ("urdf", "example_robot_data", "dh") if section.has(k)]
     if len(sources) != 1:
         raise section.fail(
@@ -145,8 +152,9 @@ def _load_robot(section: Fields, base: Path, scale: float) -> tuple[Robot, np.nd
                 f"{start_file[i]:g} {unit} is outside joint {robot.joint_names[i]!r}'s limits "
                 f"[{lo / f:g}, {hi / f:g}] {unit}",
             )
+    limits = parse_joint_limits(section, factors, robot.joint_names)
     section.finish()
-    return robot, start
+    return robot, start, limits
 
 
 def _obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
@@ -201,7 +209,7 @@ def load_scene(path: str | Path) -> Scene:
     name = top.string("name", path.stem)
     units = top.string("units", choices=METRES_PER_UNIT)
     s = METRES_PER_UNIT[units]
-    robot, start = _load_robot(top.sub("robot", None), base, s)
+    robot, start, joint_limits = _load_robot(top.sub("robot", None), base, s)
     obstacles = tuple(_obstacle(item, i, base, s) for i, item in enumerate(top.subs("obstacles")))
     targets_fields = top.sub("targets", None)
     targets = targets_fields.matrix("points", 3) * s
@@ -226,4 +234,5 @@ def load_scene(path: str | Path) -> Scene:
         order=order,
         ik=ik,
         plan=plan,
+        joint_limits=joint_limits,
     )

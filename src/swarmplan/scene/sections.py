@@ -42,12 +42,18 @@ Example::
     rescue_seeds = 2
     repair_tour = true
     max_repairs = 8
+    dwell = 0                  # seconds the arm rests at each target
+    rate_hz = 250              # trajectory.csv sampling rate
+    timing = "auto"            # auto | toppra-spline | toppra-blend | polyline-rest
+    timing_deviation = 0.5     # deg: how far a smooth timed path may leave the checked one
 
 The command line's options (``--solver``, ``--seed``, ``--link-margin``, …) override these.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Literal
 
@@ -290,6 +296,67 @@ def parse_ik(fields: Fields, scale: float) -> IKSettings:
     return settings
 
 
+# -- [robot] joint limits --------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class JointLimitSettings:
+    """The scene's joint speed and acceleration limits, in SI units.
+
+    ``[robot] max_velocity`` and ``max_acceleration``; ``None`` where the scene gives none.
+
+    Attributes:
+        velocity: Per moving joint [rad/s or m/s], or ``None`` (the URDF's limits apply).
+        acceleration: Per moving joint [rad/s² or m/s²], or ``None`` (the documented default,
+            :data:`swarmplan.planner.setup.DEFAULT_ACCELERATION_PER_VELOCITY`).
+    """
+
+    velocity: tuple[float, ...] | None = None
+    acceleration: tuple[float, ...] | None = None
+
+
+def _per_joint(
+    fields: Fields, key: str, si_factors: Sequence[float], joint_names: list[str]
+) -> tuple[float, ...] | None:
+    """One positive number, or one per moving joint, → SI values per joint (or ``None``)."""
+    if not fields.has(key):
+        return None
+    value = fields.raw(key)
+    n = len(si_factors)
+    if isinstance(value, list):
+        if len(value) != n:
+            raise fields.fail(
+                key,
+                f"expected one number or {n} (one per moving joint: {', '.join(joint_names)}), "
+                f"got {len(value)}",
+            )
+        numbers = [
+            fields.check_number(v, f"{key}[{i}]", positive=True) for i, v in enumerate(value)
+        ]
+    else:
+        numbers = [fields.check_number(value, key, positive=True)] * n
+    return tuple(float(v * f) for v, f in zip(numbers, si_factors, strict=True))
+
+
+def parse_joint_limits(
+    fields: Fields, si_factors: Sequence[float], joint_names: list[str]
+) -> JointLimitSettings:
+    """Read ``max_velocity`` [deg/s] and ``max_acceleration`` [deg/s²] from ``[robot]``.
+
+    Each is one positive number for every moving joint or a list of one per moving joint
+    (prismatic joints in the scene unit per s and per s²). The caller finishes the table.
+
+    Args:
+        fields: The ``[robot]`` table.
+        si_factors: Per moving joint, SI units per file unit (``Robot.si_factors``).
+        joint_names: The moving joints, for messages.
+    """
+    return JointLimitSettings(
+        velocity=_per_joint(fields, "max_velocity", si_factors, joint_names),
+        acceleration=_per_joint(fields, "max_acceleration", si_factors, joint_names),
+    )
+
+
 # -- [plan] ----------------------------------------------------------------------------------
 
 Direction = Literal["least_movement", "forward", "reversed"]
@@ -300,6 +367,8 @@ MotionRule = Literal["any", "line"]
 MOTION_RULES = ("any", "line")
 SelectionCount = Literal["visits", "all"]
 SELECTION_COUNTS = ("visits", "all")
+TimingMethod = Literal["auto", "toppra-spline", "toppra-blend", "polyline-rest"]
+TIMING_METHODS = ("auto", "toppra-spline", "toppra-blend", "polyline-rest")
 
 
 @dataclass(frozen=True)
@@ -339,6 +408,13 @@ class PlanSettings:
             obstacles (both end configurations being clear), block that edge and order again.
             The paper checks only the end effector's segment; this makes the tour arm-aware.
         max_repairs: Largest number of such re-orderings.
+        dwell: Time the arm rests at each target [s] (once per target, at its first arrival).
+        rate_hz: Sampling rate of ``trajectory.csv`` [Hz].
+        timing: How motions are time-parametrised (:mod:`swarmplan.planner.timing`): ``auto``
+            (the fastest of a TOPP-RA spline, a TOPP-RA circular blend and stopping at every
+            corner, each smooth path re-checked with the arm), or one of those alone.
+        timing_deviation: Budget for a smooth timed path's joint-space distance from the
+            checked polyline [rad] (the file gives degrees).
     """
 
     method: Method = "sets"
@@ -355,6 +431,10 @@ class PlanSettings:
     rescue_seeds: int = 2
     repair_tour: bool = True
     max_repairs: int = 8
+    dwell: float = 0.0
+    rate_hz: float = 250.0
+    timing: TimingMethod = "auto"
+    timing_deviation: float = math.radians(0.5)
 
 
 def parse_plan(fields: Fields, scale: float) -> PlanSettings:
@@ -374,6 +454,10 @@ def parse_plan(fields: Fields, scale: float) -> PlanSettings:
         rescue_seeds=fields.integer("rescue_seeds", 2, minimum=0),
         repair_tour=fields.boolean("repair_tour", True),
         max_repairs=fields.integer("max_repairs", 8, minimum=0),
+        dwell=fields.number("dwell", 0.0, minimum=0.0),
+        rate_hz=fields.number("rate_hz", 250.0, positive=True),
+        timing=fields.string("timing", "auto", choices=TIMING_METHODS),  # type: ignore[arg-type]
+        timing_deviation=math.radians(fields.number("timing_deviation", 0.5, positive=True)),
     )
     fields.finish()
     return settings
