@@ -6,6 +6,7 @@
     ordering        tour problem → tour; arm-aware edge screening
     configurations  tour → one least-movement IK configuration per target, clearance rescue
     motions         configurations → straight end-effector lines, checked with the whole arm
+    trajectory      motions → timed under the joint limits (TOPP-RA), re-checked as executed
     report          problems, terminal summary, plan.json, CSV tables, plots
 
 :func:`~swarmplan.planner.report.write_plan` writes a plan; the viewer shows one

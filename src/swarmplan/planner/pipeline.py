@@ -36,6 +36,7 @@ Stages::
     ordering      edges judged lazily → tour                        planner/ordering.py, edges.py
     selection     tour → one configuration per target               planner/selection.py
     motions       selection → checked motions                       planner/motions.py
+    trajectory    motions → TOPP-RA timing, re-checked; cycle time  planner/trajectory.py
     report        problems, summary, plan.json, CSV, plots          planner/report.py
 """
 
@@ -43,6 +44,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -65,9 +67,11 @@ from swarmplan.planner.setup import (
     PlanContext,
     arm_checker,
     clearance_function,
+    joint_limits,
     scene_distance_matrix,
 )
 from swarmplan.planner.single import plan_single
+from swarmplan.planner.trajectory import time_plan
 from swarmplan.scene import Scene
 from swarmplan.tour import TourResult, solve_exact
 
@@ -102,11 +106,14 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None) -> Plan:
         report(stage, {"event": "done", "seconds": timings[stage]})
         return value
 
+    limits = joint_limits(scene)  # bad or missing limits fail before the work
     matrix = timed("distance_matrix", scene_distance_matrix, scene)
     checker = timed("collision_model", arm_checker, scene)
     ctx = PlanContext(scene, checker, clearance_function(checker), matrix, seed, report)
     method = plan_single if scene.plan.method == "single" else _plan_sets
     result = method(ctx, timed)
+    trajectory = timed("trajectory", time_plan, ctx, result.motions, limits)
+    result = replace(result, trajectory=trajectory)
     object.__setattr__(result, "timings", timings)
     return result
 

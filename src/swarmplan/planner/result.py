@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -15,6 +15,9 @@ from swarmplan.collision.motion import MotionCollision
 from swarmplan.ik import SequenceResult
 from swarmplan.scene import Scene
 from swarmplan.tour import TourResult
+
+if TYPE_CHECKING:
+    from swarmplan.planner.trajectory import Trajectory
 
 Progress = Callable[[str, dict], None]
 """``progress(stage, info)``: called as stages start and finish (and per target in IK)."""
@@ -98,6 +101,8 @@ class Plan:
             the greedy choice gets stuck).
         ordering_length: The tour's length as the ordering priced it [m] (line edges at their
             segment's length, free edges at their free motion's end-effector path length).
+        trajectory: The motions timed under the joint limits, with the cycle time
+            (:mod:`~swarmplan.planner.trajectory`); ``None`` until that stage has run.
     """
 
     scene: Scene
@@ -119,6 +124,7 @@ class Plan:
     movement: float | None = None
     greedy_movement: float | None = None
     ordering_length: float | None = None
+    trajectory: Trajectory | None = None
 
     @property
     def ok(self) -> bool:
