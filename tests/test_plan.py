@@ -11,11 +11,14 @@ the cylinder at a height below its top.
 
 from __future__ import annotations
 
+import csv
 import json
+import shutil
 
 import numpy as np
 import pytest
 from conftest import SCENES
+from independent.check_trajectory import check_trajectory, read_limits
 from paper_data import PAPER_TOUR_LENGTH_MM
 
 from swarmplan.cli import main
@@ -147,12 +150,100 @@ def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
 
 @pytest.mark.parametrize("name", ["ur5_cell", "panda_shelf"])
 def test_stock_arm_scenes_plan_end_to_end(name, tmp_path_factory):
-    code, plan, _ = _run(tmp_path_factory, name)
+    code, plan, out = _run(tmp_path_factory, name)
     scene = load_scene(SCENES / f"{name}.toml")
     assert code == 0 and plan["ok"], plan["problems"]
     assert all(m["clear"] for m in plan["motions"]) and plan["method"] == "sets"
     _check_targets_reached(plan, scene.robot, scene.scale)
     _check_motions(plan, scene.robot, scene.scale)
+    report = check_trajectory(out / "plan.json")  # the executed trajectory, independently
+    assert report.ok, report.failures[:5]
+    assert report.min_clearance >= plan["link_margin"]
+    assert plan["cycle_time_s"] < _waypoint_trapezoids_s(plan, out)
+
+
+def _trapezoid_s(distance: float, speed: float, acceleration: float) -> float:
+    """Rest-to-rest time over ``distance`` with a speed and an acceleration limit."""
+    if distance >= speed * speed / acceleration:
+        return distance / speed + speed / acceleration
+    return 2.0 * np.sqrt(distance / acceleration)
+
+
+def _waypoint_trapezoids_s(plan: dict, out) -> float:
+    """The baseline, computed here: every waypoint-to-waypoint line a synchronised trapezoid.
+
+    All joints follow ``Δq · σ(t)``: ``σ̇ ≤ min_j vmax_j / |Δq_j|``, ``σ̈ ≤ min_j amax_j /
+    |Δq_j|``, one trapezoid in σ from 0 to 1 per line; plus the plan's dwells.
+    """
+    from independent.check_plan import _Context
+
+    ctx = _Context(plan, out / "plan.json")
+    vmax, amax = read_limits(ctx)
+    total = sum(m["dwell_s"] for m in plan["motions"])
+    for m in plan["motions"]:
+        for dq in np.abs(np.diff(ctx.q(m["waypoints_deg"]), axis=0)):
+            if dq.max() > 1e-12:
+                moving = dq > 0
+                speed = np.min(vmax[moving] / dq[moving])
+                total += _trapezoid_s(1.0, speed, np.min(amax[moving] / dq[moving]))
+    return total
+
+
+def test_paper_trajectory_keeps_the_limits_the_tolerance_and_the_margin(paper_1mm):
+    code, plan, out = paper_1mm
+    assert code == 0
+    report = check_trajectory(out / "plan.json")
+    assert report.ok, report.failures[:5]
+    # every sampled speed and acceleration within the limits (≤ 1 % over), measured 1.0000
+    assert max(report.max_velocity_ratio, report.max_difference_velocity_ratio) <= 1.01
+    assert max(report.max_acceleration_ratio, report.max_difference_acceleration_ratio) <= 1.01
+    assert report.max_acceleration_ratio > 0.99  # time-optimal: some joint at its limit
+    assert report.max_end_miss_ratio <= 1.0  # at rest at every motion's waypoints
+    assert report.max_line_error <= plan["line_tolerance"]
+    assert report.min_clearance >= 1.0  # link_margin, along the timed trajectory at 250 Hz
+    # the cycle: the motions and dwells written, and far below stopping at every waypoint
+    motions = plan["motions"]
+    assert plan["cycle_time_s"] == pytest.approx(
+        sum(m["duration_s"] + m["dwell_s"] for m in motions), rel=1e-9
+    )
+    assert plan["trajectory"]["rate_hz"] == 250 and plan["trajectory"]["dwell_s"] == 0
+    baseline = _waypoint_trapezoids_s(plan, out)
+    assert plan["cycle_time_s"] < 0.2 * baseline  # measured: 10.4 s against 126 s
+    used = {m["timing_method"] for m in motions}
+    assert used <= {"toppra-blend", "toppra-spline", "polyline-rest"}
+    for m in motions:
+        if m["timing_method"] != "polyline-rest":  # re-checked smooth paths keep the margin
+            assert m["timed_clearance_bound"] >= 1.0 - 1e-9
+        if m["kind"] != "free":
+            assert m["timed_line_error"] <= plan["line_tolerance"]
+    with (out / "trajectory.csv").open() as f:
+        header = next(csv.reader(f))
+    assert header[:3] == ["t_s", "motion", "q_joint1_deg"]
+    assert header[-1] == "qdd_joint5_deg_s2"
+    assert (out / "trajectory.png").stat().st_size > 20_000
+
+
+def test_trajectory_check_catches_a_corrupted_file(paper_1mm, tmp_path):
+    out = paper_1mm[2]
+    for name in ("plan.json", "trajectory.csv"):
+        shutil.copy(out / name, tmp_path / name)
+    data = json.loads((tmp_path / "plan.json").read_text())
+    data["scene_file"] = str(SCENES / "paper.toml")
+    (tmp_path / "plan.json").write_text(json.dumps(data))
+    lines = (tmp_path / "trajectory.csv").read_text().splitlines()
+    header, rows = lines[0].split(","), [line.split(",") for line in lines[1:]]
+    speed = [k for k, h in enumerate(header) if h.startswith("qd_")]
+    for row in rows:  # velocities claimed 10 % higher than the positions move
+        for k in speed:
+            row[k] = f"{1.1 * float(row[k]):.6f}"
+    joint = header.index("q_joint2_deg")
+    rows[1000][joint] = f"{float(rows[1000][joint]) + 5:.9f}"  # one row 5° off
+    text = "\n".join([",".join(header), *(",".join(r) for r in rows)]) + "\n"
+    (tmp_path / "trajectory.csv").write_text(text)
+    failures = " | ".join(check_trajectory(tmp_path / "plan.json").failures)
+    assert "qd column disagrees with the positions" in failures
+    assert "speed (qd column) reaches 1.03" in failures  # measured 0.94 of the limit before
+    assert "acceleration (second differences)" in failures  # the 5° jump
 
 
 def test_plan_bad_input_exits_2(tmp_path, capsys):

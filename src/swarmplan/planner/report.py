@@ -20,6 +20,13 @@ from swarmplan.collision import ConfigsCheck
 from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.planner.result import Motion, Plan
+from swarmplan.planner.trajectory_report import (
+    motion_fields,
+    summary_lines,
+    trajectory_fields,
+    write_atomic,
+    write_trajectory,
+)
 from swarmplan.scene import Scene
 
 SCHEMA_VERSION = 1
@@ -165,7 +172,10 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
                 },
             }
         )
-    return {
+    if plan.trajectory is not None:
+        for entry, timing in zip(motions, plan.trajectory.motions, strict=True):
+            entry.update(motion_fields(plan, timing))
+    data = {
         "schema": SCHEMA_VERSION,
         "scene": scene.name,
         "scene_file": str(scene_file),
@@ -208,6 +218,10 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
         "seed": plan.seed,
         "timings_s": {k: round(v, 4) for k, v in plan.timings.items()},
     }
+    if plan.trajectory is not None:
+        data["cycle_time_s"] = round(plan.trajectory.cycle_time_s, 9)
+        data["trajectory"] = trajectory_fields(plan)
+    return data
 
 
 def _plot_order(plan: Plan, path: Path) -> None:
@@ -257,7 +271,11 @@ def _plot_ik(plan: Plan, path: Path) -> None:
 
 
 def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
-    """Write plan.json, joints.csv, positions.csv and the two convergence PNGs.
+    """Write plan.json, joints.csv, positions.csv, the two convergence PNGs and the trajectory.
+
+    The trajectory (when the plan has one) is ``trajectory.csv`` and ``trajectory.png``
+    (:mod:`~swarmplan.planner.trajectory_report`). plan.json is written last and atomically,
+    so a plan.json on disk always comes with the files it names.
 
     Returns:
         Output name → path.
@@ -272,7 +290,6 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
         "order_convergence": out / "order_convergence.png",
         "ik_convergence": out / "ik_convergence.png",
     }
-    paths["plan"].write_text(json.dumps(plan_dict(plan, out), indent=1) + "\n", encoding="utf-8")
     paths["joints"].write_text(
         table2_csv(plan.sequence, scene.robot, scene.scale), encoding="utf-8"
     )
@@ -281,6 +298,9 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
     )
     _plot_order(plan, paths["order_convergence"])
     _plot_ik(plan, paths["ik_convergence"])
+    if plan.trajectory is not None:
+        paths.update(write_trajectory(plan, out))
+    write_atomic(paths["plan"], json.dumps(plan_dict(plan, out), indent=1) + "\n")
     return paths
 
 
@@ -355,7 +375,14 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
         for m in plan.motions
     ]
     headers = ["from", "to", "kind", "waypoints", f"EE path [{unit}]", f"clearance [{unit}]"]
-    lines.append(format_table([*headers, f"line error [{unit}]", "clear"], mrows))
+    headers += [f"line error [{unit}]", "clear"]
+    if plan.trajectory is not None:
+        headers += ["time [s]", "timing"]
+        for row, timing in zip(mrows, plan.trajectory.motions, strict=True):
+            row += [f"{timing.duration_s:.3f}", timing.method]
+    lines.append(format_table(headers, mrows))
+    if plan.trajectory is not None:
+        lines += summary_lines(plan.trajectory, len(plan.order))
     lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
     lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
     return "\n".join(lines)
