@@ -8,6 +8,7 @@ independent references (the scene's numbers, `Robot.fk`'s own chain, hand-built 
 from __future__ import annotations
 
 import base64
+import json
 import re
 import socket
 import subprocess
@@ -393,6 +394,65 @@ def test_plan_replay_marks_colliding_motions(viewer, tmp_path):
     assert thin.frames == 5 + 2  # 5 spread keyframes plus the 2 inner motion ends
     out = write_html(viewer, tmp_path / "sub" / "page.html")
     assert out.stat().st_size > 100_000  # the viewer script is embedded
+
+
+def write_timed_fixture(tmp_path, cycle_s: float = 2.0):
+    """The fixture plan with a trajectory.csv: its joined waypoints at constant speed in time."""
+    from swarmplan.viz import load_plan_replay
+
+    plan = write_fixture_plan(tmp_path)
+    waypoints, _ = load_plan_replay(plan).waypoints()
+    t = np.linspace(0.0, cycle_s, len(waypoints))
+    header = "t_s,motion," + ",".join(f"q_joint{j}_deg" for j in range(1, 6))
+    rows = [
+        ",".join([f"{ti:.6f}", "0", *(f"{v:.9f}" for v in np.rad2deg(q))])
+        for ti, q in zip(t, waypoints, strict=True)
+    ]
+    (tmp_path / "trajectory.csv").write_text("\n".join([header, *rows]) + "\n")
+    data = json.loads(plan.read_text())
+    data["cycle_time_s"] = cycle_s
+    data["trajectory"] = {"file": "trajectory.csv", "cycle_time_s": cycle_s}
+    plan.write_text(json.dumps(data))
+    return plan, t, waypoints
+
+
+@pytest.mark.parametrize(("speed", "frames"), [(1.0, 21), (0.5, 41)])
+def test_timed_plan_plays_in_real_time(viewer, tmp_path, speed, frames):
+    plan, t, waypoints = write_timed_fixture(tmp_path)
+    replay = load_plan_replay(plan)
+    assert replay.cycle_time_s == 2.0 and replay.trajectory is not None
+    summary = show_plan(viewer, replay, fps=10.0, speed=speed)
+    # 2 s of trajectory at `speed`: 2 / speed s of playback, 10 keyframes a second
+    assert (summary.frames, summary.fps, summary.speed) == (frames, 10.0, speed)
+    assert summary.duration_s == pytest.approx(2.0 / speed)
+    commands = decode_commands(viewer.static_html())
+    (command,) = [c for c in commands if c["type"] == "set_animation"]
+    tool = {a["path"]: a["clip"] for a in command["animations"]}[
+        "/meshcat/swarmplan/robot/visuals/tool_0"
+    ]
+    keys = {k["name"]: k for k in tool["tracks"]}[".position"]["keys"]
+    robot = replay.scene.robot
+    # keyframe k shows the trajectory at t = k · speed / fps (linear between the csv's rows)
+    for k in (0, 7, frames - 1):
+        at = min(k * speed / 10.0, 2.0)
+        q = np.array([np.interp(at, t, waypoints[:, j]) for j in range(5)])
+        np.testing.assert_allclose(keys[k]["value"], robot.fk(q), atol=1e-6)
+    # a long trajectory gets fewer keyframes per second, not a shorter playback
+    thin = show_plan(viewer, replay, fps=10.0, max_frames=5, speed=speed)
+    assert thin.frames == 5 and thin.duration_s == pytest.approx(2.0 / speed)
+
+
+def test_view_prints_the_cycle_time_and_rejects_a_bad_speed(tmp_path, capsys):
+    from swarmplan.cli import main
+
+    plan, _, _ = write_timed_fixture(tmp_path, cycle_s=3.5)
+    page = tmp_path / "view.html"
+    assert main(["view", str(plan), "--html", str(page), "--speed", "0.5"]) == 0
+    out, err = capsys.readouterr()
+    assert "cycle time 3.500 s" in out
+    assert "7.0 s at 30 fps, 0.5 × real time" in err
+    assert main(["view", str(plan), "--speed", "0"]) == 2
+    assert "--speed: expected a positive number" in capsys.readouterr().err
 
 
 # -- the command ------------------------------------------------------------------------------

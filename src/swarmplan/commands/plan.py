@@ -44,6 +44,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--zmq-url", metavar="URL", help="use a running meshcat server")
     p.add_argument("--html", metavar="FILE", help="write a self-contained HTML page of the plan")
     p.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="viewer playback speed: 1 is real time, 0.5 half speed (default 1)",
+    )
+    p.add_argument(
         "--no-wait",
         action="store_true",
         help="with --viz: exit after sending instead of serving until Ctrl+C",
@@ -69,6 +75,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(
             f"cannot write the output folder {out}: {exc.strerror}", field="--out"
         ) from None
+    if not args.speed > 0:
+        raise InputError(f"expected a positive number, got {args.speed:g}", field="--speed")
     if args.link_margin is not None:
         if not args.link_margin >= 0:
             raise InputError(
@@ -116,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
             replay = viz.PlanReplay.from_plan(result)
             if viewer is None:
                 viewer = viz.Viewer.start()
-            viz.show_plan(viewer, replay)
+            viz.show_plan(viewer, replay, speed=args.speed)
             if args.html:
                 print(f"wrote {viz.write_html(viewer, args.html)}", file=sys.stderr)
             if viewer.server is not None and (args.viz or args.viz_live) and not args.no_wait:

@@ -1,8 +1,10 @@
-"""``swarmplan view PLAN_JSON [--html FILE] [--zmq-url URL] [--fps F] [--max-frames N]``.
+"""``swarmplan view PLAN_JSON [--html FILE] [--zmq-url URL] [--fps F] [--max-frames N] [--speed]``.
 
 Replays a saved plan in meshcat: the scene (reloaded from the plan's ``scene_file``), the
 numbered targets, the tour, and every motion as one animation to replay and scrub in the
-browser's *Animations* panel. The viewer URL is printed on stdout.
+browser's *Animations* panel. The viewer URL is printed on stdout. A timed plan (its
+``trajectory.csv`` next to plan.json) plays in real time, or at ``--speed`` times it, and its
+cycle time is printed; an older plan plays one waypoint per keyframe.
 
 Without ``--zmq-url`` a meshcat server is started on 127.0.0.1; it keeps serving until Ctrl+C,
 unless ``--html`` or ``--no-wait`` is given (then the command writes what it was asked to and
@@ -42,6 +44,12 @@ def register(sub: argparse._SubParsersAction) -> None:
         help="thin the motion to about N keyframes; target configurations are kept (default 900)",
     )
     p.add_argument(
+        "--speed",
+        type=float,
+        default=1.0,
+        help="playback speed of a timed plan: 1 is real time, 0.5 half speed (default 1)",
+    )
+    p.add_argument(
         "--no-wait", action="store_true", help="exit after sending (ends the started server)"
     )
     p.set_defaults(func=run)
@@ -55,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"expected a positive number, got {args.fps:g}", field="--fps")
     if args.max_frames < 2:
         raise InputError(f"expected at least 2, got {args.max_frames}", field="--max-frames")
+    if not args.speed > 0:
+        raise InputError(f"expected a positive number, got {args.speed:g}", field="--speed")
     try:
         from swarmplan import viz
     except ImportError as exc:  # pragma: no cover - meshcat is a core dependency
@@ -63,11 +73,16 @@ def run(args: argparse.Namespace) -> int:
     replay = viz.load_plan_replay(args.plan)
     viewer = viz.Viewer.connect(args.zmq_url) if args.zmq_url else viz.Viewer.start()
     with viewer:
-        summary = viz.show_plan(viewer, replay, fps=args.fps, max_frames=args.max_frames)
+        summary = viz.show_plan(
+            viewer, replay, fps=args.fps, max_frames=args.max_frames, speed=args.speed
+        )
         print(f"meshcat: {viewer.url}", flush=True)
+        if summary.cycle_time_s is not None:
+            print(f"cycle time {summary.cycle_time_s:.3f} s", flush=True)
+        pace = "" if summary.speed is None else f", {summary.speed:g} × real time"
         print(
             f"animation: {summary.frames} keyframes, {summary.duration_s:.1f} s at "
-            f"{summary.fps:g} fps",
+            f"{summary.fps:.4g} fps{pace}",
             file=sys.stderr,
         )
         if args.html:

@@ -4,6 +4,9 @@ Each waypoint becomes one keyframe: Pinocchio FK places every visual geometry, a
 holds each link's position and orientation. three.js interpolates between keyframes
 (position linearly, orientation by slerp), so keyframes need not be dense; long plans are
 thinned with :func:`keyframe_indices` while keeping chosen waypoints (the targets).
+
+A timed plan plays in real time instead: :func:`real_time_keyframes` samples its trajectory at
+evenly spaced playback frames (a ``speed`` below 1 slows it down).
 """
 
 from __future__ import annotations
@@ -29,11 +32,16 @@ class AnimationSummary:
         frames: Number of keyframes.
         fps: Keyframes per second of playback [1/s].
         duration_s: Playback time of the whole animation [s].
+        speed: For a timed plan played in real time, the playback speed (1: real time,
+            0.5: half speed); ``None`` when the keyframes are waypoints, one per frame.
+        cycle_time_s: For a timed plan, its cycle time [s].
     """
 
     frames: int
     fps: float
     duration_s: float
+    speed: float | None = None
+    cycle_time_s: float | None = None
 
 
 def keyframe_indices(count: int, max_frames: int, keep: Sequence[int] = ()) -> np.ndarray:
@@ -49,6 +57,42 @@ def keyframe_indices(count: int, max_frames: int, keep: Sequence[int] = ()) -> n
     spread = np.round(np.linspace(0, count - 1, max(2, max_frames))).astype(int)
     extra = np.asarray([k for k in keep if 0 <= k < count], dtype=int)
     return np.unique(np.concatenate([spread, extra, [0, count - 1]]))
+
+
+def real_time_keyframes(
+    times: np.ndarray, configurations: np.ndarray, fps: float, max_frames: int, speed: float = 1.0
+) -> tuple[np.ndarray, float]:
+    """Configurations of a timed trajectory at evenly spaced playback frames.
+
+    Frame ``k`` shows the trajectory at ``t = k · speed / fps``, so the animation plays in real
+    time at ``speed = 1`` (slower below 1). A trajectory longer than ``max_frames`` frames gets
+    fewer frames per second instead (three.js interpolates between keyframes).
+
+    Args:
+        times: Sample times of the trajectory, increasing, from 0 [s].
+        configurations: Its configurations at those times, shape (N, nq) [rad or m].
+        fps: Playback frames per second wanted [1/s].
+        max_frames: Most keyframes.
+        speed: Playback speed (positive).
+
+    Returns:
+        The keyframes' configurations (K, nq) (linear interpolation between the samples) and
+        the frames per second they play at.
+    """
+    if not (fps > 0 and speed > 0):
+        raise InputError(f"fps and speed must be positive, got {fps!r} and {speed!r}")
+    times = np.asarray(times, dtype=float)
+    configurations = np.asarray(configurations, dtype=float)
+    playback = float(times[-1] - times[0]) / speed
+    frames = int(np.ceil(playback * fps - 1e-9)) + 1
+    if frames > max_frames:
+        frames = max(2, max_frames)
+        fps = (frames - 1) / playback
+    at = np.minimum(times[0] + np.arange(frames) * speed / fps, times[-1])
+    keys = np.column_stack(
+        [np.interp(at, times, configurations[:, j]) for j in range(configurations.shape[1])]
+    )
+    return keys, float(fps)
 
 
 def animate(

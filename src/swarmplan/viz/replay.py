@@ -6,12 +6,15 @@ A :class:`PlanReplay` comes from a plan in memory (:meth:`PlanReplay.from_plan`,
 so it keeps working as the plan format grows. The scene is reloaded from ``scene_file``
 (relative to the plan's folder, or absolute) for the robot and the obstacles; the plan's joint
 names must match that robot's.
+
+A timed plan (plan.json with a ``trajectory`` whose ``file``, ``trajectory.csv``, is next to it)
+plays in real time, or slower with ``speed``; a plan without one plays one waypoint per frame.
 """
 
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +23,12 @@ from swarmplan.errors import InputError
 from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import Fields
-from swarmplan.viz.animation import AnimationSummary, animate, keyframe_indices
+from swarmplan.viz.animation import (
+    AnimationSummary,
+    animate,
+    keyframe_indices,
+    real_time_keyframes,
+)
 from swarmplan.viz.draw import ROOT, polyline, show_scene, show_tour
 from swarmplan.viz.viewer import Viewer
 
@@ -56,6 +64,8 @@ class PlanReplay:
         closed: Whether the tour returns to its first target.
         start: Start configuration [rad or m].
         motions: The motions in execution order.
+        trajectory: The timed plan's samples ``(t [s], q (N, nq) [rad or m])``, or ``None``.
+        cycle_time_s: The timed plan's cycle time [s], or ``None``.
     """
 
     path: Path | None
@@ -64,6 +74,8 @@ class PlanReplay:
     closed: bool
     start: np.ndarray
     motions: tuple[MotionReplay, ...]
+    trajectory: tuple[np.ndarray, np.ndarray] | None = None
+    cycle_time_s: float | None = None
 
     @classmethod
     def from_plan(cls, plan: Plan) -> PlanReplay:
@@ -75,7 +87,11 @@ class PlanReplay:
             for m in plan.motions
         )
         scene = plan.scene
-        return cls(None, scene, plan.order, scene.tour.closed, scene.start.copy(), motions)
+        replay = cls(None, scene, plan.order, scene.tour.closed, scene.start.copy(), motions)
+        if plan.trajectory is None:
+            return replay
+        t, q, _, _, _ = plan.trajectory.sample_uniform()
+        return replace(replay, trajectory=(t, q), cycle_time_s=plan.trajectory.cycle_time_s)
 
     def waypoints(self) -> tuple[np.ndarray, np.ndarray]:
         """All motions joined, shape (M, nq) [rad or m], and the index where each motion ends.
@@ -147,11 +163,53 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
         target = item.integer("to")
         waypoints = item.matrix("waypoints_deg", robot.nq) * factors
         motions.append(MotionReplay(source, target, waypoints, item.boolean("clear", True)))
-    return PlanReplay(path, scene, tuple(order), closed, start, tuple(motions))
+    replay = PlanReplay(path, scene, tuple(order), closed, start, tuple(motions))
+    timed = _read_trajectory(fields, path, robot.joint_names, factors)
+    if timed is None:
+        return replay
+    trajectory, cycle = timed
+    return replace(replay, trajectory=trajectory, cycle_time_s=cycle)
+
+
+def _read_trajectory(
+    fields: Fields, path: Path, joints: list[str], factors: np.ndarray
+) -> tuple[tuple[np.ndarray, np.ndarray], float] | None:
+    """The plan's ``trajectory.csv`` as ``((t, q), cycle time)``, or ``None`` without one.
+
+    A plan.json without a ``trajectory`` (older plans), or whose file is not next to it (a
+    plan.json copied alone), is replayed by its waypoints.
+    """
+    if not isinstance(fields.table.get("trajectory"), dict):
+        return None
+    section = fields.sub("trajectory")
+    csv_path = section.path_value("file", path.parent, "trajectory.csv")
+    if not csv_path.is_file():
+        return None
+    try:
+        with csv_path.open(encoding="utf-8") as f:
+            header = f.readline().strip().split(",")
+        data = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2)
+    except (OSError, ValueError) as exc:
+        raise section.fail("file", f"cannot read {csv_path}: {exc}") from None
+    columns = []
+    for name in joints:
+        found = [k for k, h in enumerate(header) if h.startswith(f"q_{name}_")]
+        if len(found) != 1 or data.shape[1] != len(header):
+            raise section.fail("file", f"{csv_path} has no column q_{name}_… for joint {name}")
+        columns.append(found[0])
+    t = data[:, header.index("t_s")] if "t_s" in header else None
+    if t is None or len(t) < 2 or not np.all(np.diff(t) > 0):
+        raise section.fail("file", f"{csv_path}: expected increasing times in column t_s")
+    cycle = section.number("cycle_time_s", float(t[-1]), minimum=0.0)
+    return (t, data[:, columns] * factors), cycle
 
 
 def show_plan(
-    viewer: Viewer, replay: PlanReplay, fps: float = 30.0, max_frames: int = 900
+    viewer: Viewer,
+    replay: PlanReplay,
+    fps: float = 30.0,
+    max_frames: int = 900,
+    speed: float = 1.0,
 ) -> AnimationSummary:
     """Draw a plan's scene and tour and send its motions as one animation.
 
@@ -160,7 +218,9 @@ def show_plan(
         replay: The plan (:meth:`PlanReplay.from_plan` or :func:`load_plan_replay`).
         fps: Keyframes per second of playback [1/s].
         max_frames: Thin the waypoints to about this many keyframes (each motion's last
-            waypoint, i.e. each target configuration, is kept).
+            waypoint, i.e. each target configuration, is kept); a timed plan gets at most this
+            many keyframes (fewer per second when it is long).
+        speed: A timed plan plays at this fraction of real time (1: real time).
 
     Returns:
         What the animation holds.
@@ -174,6 +234,10 @@ def show_plan(
         if not motion.clear and len(motion.waypoints):
             trace = robot.fk_batch(motion.waypoints)
             polyline(viewer, f"{ROOT}/collisions/{k}", trace, COLLIDING_RGB)
+    if replay.trajectory is not None:
+        keys, rate = real_time_keyframes(*replay.trajectory, fps, max_frames, speed)
+        shown = animate(viewer, robot, keys, fps=rate)
+        return replace(shown, speed=float(speed), cycle_time_s=replay.cycle_time_s)
     waypoints, ends = replay.waypoints()
     keep = keyframe_indices(len(waypoints), max_frames, keep=ends.tolist())
     return animate(viewer, robot, waypoints[keep], fps=fps)
