@@ -148,3 +148,36 @@ def test_cycle_dwells_once_at_each_target_and_chains_the_motions():
 def test_allowance_is_a_tenth_of_the_finer_check():
     ctx = context()  # link margin 1 mm → step 0.5 mm; line tolerance 1 mm
     assert chord_allowance(ctx) == pytest.approx(5e-5)
+
+
+def test_joint_limits_along_smooth_paths(world):
+    # joint 5 rises to its 80° limit and stays there: the blend keeps it (it lies in the convex
+    # hull of the waypoints), the natural spline overshoots to 81.2° and is rejected
+    W = (
+        np.array(
+            [
+                [-80, 30, -30, -45, 40],
+                [-60, 40, -20, -30, 80],
+                [-40, 50, -10, -20, 80],
+                [-20, 60, 0, -10, 80],
+            ]
+        )
+        * DEG
+    )
+    kin = world.kin  # limits read from the URDF by the independent model
+    for timing, method in (("auto", "toppra-blend"), ("toppra-spline", "polyline-rest")):
+        ctx = context(timing=timing)
+        limits = joint_limits(ctx.scene)
+        motion = checked_motion(ctx, None, None, "free", W)
+        assert motion.clear
+        (chosen,) = time_plan(ctx, (motion,), limits).motions
+        assert chosen.method == method
+        Q = chosen.timed.sample(np.linspace(0, chosen.duration_s, 20_001))[0]
+        assert kin.within_limits(Q, tol=1e-12).all()
+        assert np.rad2deg(Q[:, 4].max()) == pytest.approx(80.0, abs=1e-9)
+    (rejected,) = chosen.rejected
+    assert rejected.reason == "leaves joint joint5's position limits"
+    spline = time_parametrize(W, limits, method="toppra-spline")
+    Q = spline.sample(np.linspace(0, spline.duration_s, 20_001))[0]
+    assert np.rad2deg(Q[:, 4].max()) == pytest.approx(81.18, abs=0.01)
+    assert not kin.within_limits(Q).all()

@@ -196,6 +196,14 @@ class TimedMotion:
         """Whether the timed path is the polyline itself (its lines were checked)."""
         return self._geometry is None
 
+    @property
+    def in_polyline_hull(self) -> bool:
+        """Whether the timed path stays in the convex hull of consecutive waypoints.
+
+        True for the exact methods and the blend; not for the spline, which may overshoot.
+        """
+        return self._geometry is None or self._geometry.in_hull
+
     def sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Positions, velocities and accelerations at times ``t``.
 

@@ -180,6 +180,10 @@ class Geometry:
         arc_turn: For each interval between breaks, its turning angle [rad] (0 on lines).
         deviation: Largest distance of the path from the polyline [rad].
         waypoint_error: Largest distance from an interior waypoint to the path [rad].
+        in_hull: Every point of the path is a convex combination of consecutive corners of the
+            polyline (true for the blend: its lines lie on the segments and each arc inside the
+            triangle of its tangent points and its corner), so it stays inside any box — the
+            joint position limits — that holds the corners.
     """
 
     path: Spline | BlendPath
@@ -187,6 +191,7 @@ class Geometry:
     arc_turn: np.ndarray
     deviation: float
     waypoint_error: float
+    in_hull: bool = False
 
 
 def spline_geometry(W: np.ndarray, step: float | None) -> Geometry:
@@ -276,7 +281,7 @@ def blend_geometry(C: np.ndarray, max_deviation: float) -> Geometry | None:
     rb, hb = radius[bend], 0.5 * turn[bend]
     deviation = float(np.max(rb * (1.0 - np.cos(hb)), initial=0.0))
     waypoint_error = float(np.max(rb * (1.0 / np.cos(hb) - 1.0), initial=0.0))
-    return Geometry(path, breaks, turns, deviation, waypoint_error)
+    return Geometry(path, breaks, turns, deviation, waypoint_error, in_hull=True)
 
 
 def chord_samples(

@@ -20,7 +20,9 @@ is accepted only after its own check, as strict as the motion's:
   (proven clearance along straight joint lines between the samples) by a checker with margin
   ``link_margin + δ``, whose self pairs keep ``step + 2δ`` (two points of the arm are each at
   most ``δ`` off): so the smooth path keeps ``link_margin`` at every point, not only at the
-  samples. Joint position limits are checked on the chords widened by ``err``.
+  samples. Joint position limits: a blend lies in the convex hull of consecutive waypoints
+  (its lines on the segments, each arc inside the triangle of its tangent points and corner),
+  so it keeps them when the waypoints do; a spline's chords are checked widened by ``err``.
 * **End effector.** For ``line`` and ``reconfigure`` motions, :func:`~swarmplan.collision.
   ee_path.ee_path_check` on the chords with ``line_tolerance − δ``.
 
@@ -263,8 +265,11 @@ def check_timed(
     delta = checks.allowance
     robot = ctx.robot
     Q, err = timed.path_samples(checks.weights, delta)
-    low = np.minimum(Q[:-1], Q[1:]) - err
-    high = np.maximum(Q[:-1], Q[1:]) + err
+    if timed.in_polyline_hull:  # a blend stays inside the box of the waypoints' limits
+        low = high = motion.waypoints
+    else:  # the spline may overshoot: the chords, widened by how far the path can be off them
+        low = np.minimum(Q[:-1], Q[1:]) - err
+        high = np.maximum(Q[:-1], Q[1:]) + err
     outside = (low < robot.lower - POSITION_SLACK) | (high > robot.upper + POSITION_SLACK)
     if outside.any():
         joint = robot.joint_names[int(np.flatnonzero(outside.any(axis=0))[0])]
