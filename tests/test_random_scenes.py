@@ -23,6 +23,7 @@ from pathlib import Path
 import pytest
 from conftest import SCENES
 from independent.check_plan import CheckReport, check_plan
+from independent.check_trajectory import check_trajectory
 from independent.random_scenes import generate_scene
 
 from swarmplan.cli import main
@@ -131,6 +132,16 @@ def test_every_complete_random_plan_passes_the_independent_check(random_runs):
     assert not rejected, (
         f"{len(rejected)} plans exit 0 but fail the independent check:\n{_table(rejected)}"
     )
+
+
+@pytest.mark.slow
+def test_every_complete_random_trajectory_passes_the_independent_check(random_runs):
+    """The timed trajectory.csv of every complete plan: limits, rest at the waypoints, the
+    end-effector tolerance and link_margin at every 250 Hz row (check_trajectory)."""
+    reports = {r.seed: check_trajectory(r.out / "plan.json") for r in random_runs if r.code == 0}
+    failed = {seed: rep.failures[:3] for seed, rep in reports.items() if not rep.ok}
+    assert not failed, failed
+    assert all(rep.max_acceleration_ratio <= 1.01 for rep in reports.values())
 
 
 @pytest.mark.slow
