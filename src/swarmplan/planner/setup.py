@@ -103,9 +103,9 @@ def tour_problem(scene: Scene, lengths: np.ndarray | None = None) -> TourProblem
 DEFAULT_ACCELERATION_PER_VELOCITY = 2.0
 """Acceleration limit of a joint whose scene gives none, per unit of its speed limit [1/s]:
 ``amax = 2 vmax``, full speed from rest in 0.5 s. URDFs carry no acceleration limits; this is
-our default, conservative for the stock arms (UR5: 6.3 rad/s², where ur_moveit_config chose
-5 rad/s² and notes the arm itself limits torques, not accelerations; Panda: 4.35–5.2 rad/s²,
-where libfranka allows 7.5–20 rad/s²). Scenes state their own with ``[robot]
+our default. UR5: 6.3 rad/s² (the UR arms limit joint torques, not accelerations; the MoveIt
+configurations we found for them use 5–10 rad/s²). Panda: 4.35–5.2 rad/s², below libfranka's
+joint acceleration limits of 7.5–20 rad/s². Scenes state their own with ``[robot]
 max_acceleration``."""
 
 

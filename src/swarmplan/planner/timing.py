@@ -71,6 +71,10 @@ Cartesian one — a smooth path must be re-checked with the arm. Every profile i
 jerk limit): ``q̈`` steps at the start, the end and the switch points. IK jitter in the
 waypoints makes interpolating paths slow (1e-4 rad of noise: 44–61 % slower).
 
+The figures quoted here come from ``scripts/bench_timing.py`` and ``scripts/experiments_timing.py``
+(seeded synthetic 5-joint motions, vmax 180/225 deg/s, amax 360/450 deg/s²; the paper scene's
+line motions with ``--plan``).
+
 Sampling conventions: ``sample`` returns exactly the first waypoint for ``t ≤ 0`` and the last
 for ``t ≥ duration``, with ``q̇ = q̈ = 0`` (the value *at* 0 and at the duration is the at-rest
 one; ``q̈`` steps right after).
