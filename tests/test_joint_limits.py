@@ -156,6 +156,8 @@ BAD_LIMITS = {
     "misspelt": ({"max_acceleraton": 10}, "robot.max_acceleraton: unknown key; did you mean"),
     "negative dwell": ({"plan.dwell": -1}, "plan.dwell: expected a number >= 0, got -1"),
     "zero rate": ({"plan.rate_hz": 0}, "plan.rate_hz: expected a positive number, got 0"),
+    "absurd rate": ({"plan.rate_hz": 1e6}, "plan.rate_hz: expected at most 1000 Hz, got 1000000.0"),
+    "absurd dwell": ({"plan.dwell": 1e9}, "plan.dwell: expected at most 3600 s, got 1000000000.0"),
     "unknown timing": ({"plan.timing": "fast"}, "plan.timing: unknown value 'fast' (valid: auto"),
     "zero deviation": (
         {"plan.timing_deviation": 0},

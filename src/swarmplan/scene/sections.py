@@ -408,8 +408,9 @@ class PlanSettings:
             obstacles (both end configurations being clear), block that edge and order again.
             The paper checks only the end effector's segment; this makes the tour arm-aware.
         max_repairs: Largest number of such re-orderings.
-        dwell: Time the arm rests at each target [s] (once per target, at its first arrival).
-        rate_hz: Sampling rate of ``trajectory.csv`` [Hz].
+        dwell: Time the arm rests at each target [s] (once per target, at its first arrival;
+            at most :data:`MAX_DWELL_S`).
+        rate_hz: Sampling rate of ``trajectory.csv`` [Hz] (at most :data:`MAX_RATE_HZ`).
         timing: How motions are time-parametrised (:mod:`swarmplan.planner.timing`): ``auto``
             (the fastest of a TOPP-RA spline, a TOPP-RA circular blend and stopping at every
             corner, each smooth path re-checked with the arm), or one of those alone.
@@ -437,8 +438,19 @@ class PlanSettings:
     timing_deviation: float = math.radians(0.5)
 
 
+MAX_RATE_HZ = 1000.0
+"""Largest ``[plan] rate_hz`` (a 1 kHz joint controller, the Panda's; more only grows the file)."""
+
+MAX_DWELL_S = 3600.0
+"""Largest ``[plan] dwell`` [s] (trajectory.csv holds every sample of the dwells too)."""
+
+
 def parse_plan(fields: Fields, scale: float) -> PlanSettings:
     """Parse ``[plan]`` (lengths in the scene's unit) into SI."""
+    for key, bound, unit in (("rate_hz", MAX_RATE_HZ, "Hz"), ("dwell", MAX_DWELL_S, "s")):
+        value = fields.table.get(key)
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and value > bound:
+            raise fields.fail(key, f"expected at most {bound:g} {unit}, got {value!r}")
     settings = PlanSettings(
         method=fields.string("method", "sets", choices=METHODS),  # type: ignore[arg-type]
         motions=fields.string("motions", "any", choices=MOTION_RULES),  # type: ignore[arg-type]
