@@ -15,20 +15,31 @@ MACO's time, length and iterations, and the ratios MACO/LKH of time and length (
 Everything is measured in this run, one after the other, on whatever load the machine has;
 progress goes to stderr. LKH runs 10 times (its default) up to 500 targets, once above.
 
-Stages run per scene, in order: ``distance_matrix`` → ``lkh`` → ``maco`` (the ``STAGES``
-table); a later stage (e.g. the whole ``plan``) is one more entry there and one more column.
+Stages run per scene, in order: ``distance_matrix`` → ``lkh`` → ``maco`` → ``plan`` (the
+``STAGES`` table). ``plan`` runs the whole planner (``swarmplan.planner.plan``, ``--workers``
+processes, default the cores) up to ``--plan-max`` targets (150): on a scene of the same size
+and obstacles whose targets each have a whole-arm-clear configuration
+(``scripts/arm_scenes.py``; the ordering scenes above only keep targets 5 mm from the
+obstacles, which the whole arm may not reach clear), and prints its stage times in a second
+table.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from arm_scenes import write_scene
 
 from swarmplan.collision import distance_matrix_from, segment_distances
 from swarmplan.collision.obstacles import CoalObstacle
@@ -85,6 +96,9 @@ class Run:
     maco_length: float = np.nan
     maco_iterations: int = 0
     maco_best_iteration: int = 0
+    plan_times: dict[str, float] = field(default_factory=dict)
+    plan_ok: bool = False
+    plan_problem: str = ""
 
 
 def stage_distance_matrix(ctx: dict, run: Run) -> None:
@@ -119,20 +133,34 @@ def stage_maco(ctx: dict, run: Run) -> None:
     )
 
 
+def stage_plan(ctx: dict, run: Run) -> None:
+    if run.n > ctx["plan_max"]:
+        return
+    from swarmplan.planner import plan
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = write_scene(Path(tmp) / "scene.toml", run.n, run.seed, obstacles=ctx["name"])
+        result = plan(load_scene(path), seed=run.seed, workers=ctx["workers"])
+    run.plan_times = dict(result.timings)
+    run.plan_ok = result.ok
+    run.plan_problem = result.problems[0] if result.problems else ""
+
+
 STAGES: dict[str, Callable[[dict, Run], None]] = {
     "distance_matrix": stage_distance_matrix,
     "lkh": stage_lkh,
     "maco": stage_maco,
-    # a "plan" stage goes here: it gets ctx (targets, obstacles, problem) and records its time
+    "plan": stage_plan,
 }
 
 
-def measure(robot, obstacles, n: int, seed: int, lkh_runs: int) -> Run:
+def measure(robot, obstacles, n: int, seed: int, lkh_runs: int, extra: dict) -> Run:
     run = Run(n, seed)
     ctx = {
         "targets": make_targets(robot, obstacles, n, seed),
         "obstacles": obstacles,
         "lkh_runs": lkh_runs,
+        **extra,
     }
     run.times["dm_baseline"] = one_query_per_segment_s(ctx["targets"], obstacles)
     for name, stage in STAGES.items():
@@ -150,7 +178,14 @@ def main() -> None:
     ap.add_argument("--seeds", default="0")
     ap.add_argument("--obstacles", choices=sorted(OBSTACLE_SCENES), default="paper")
     ap.add_argument("--lkh-runs", type=int, default=None, help="LKH RUNS (default 10, 1 > 500)")
+    ap.add_argument("--plan-max", type=int, default=150, help="plan scenes up to this size")
+    ap.add_argument("--workers", type=int, default=None, help="plan's processes (the cores)")
     args = ap.parse_args()
+    extra = {
+        "name": args.obstacles,
+        "plan_max": args.plan_max,
+        "workers": args.workers or len(os.sched_getaffinity(0)),
+    }
     robot = Robot.from_urdf(ROOT / "robots" / "table1_arm.urdf", ee_frame="tool")
     obstacles = load_obstacles(args.obstacles)
     log("warming up (numba compiles or loads its cache) ...")
@@ -160,7 +195,7 @@ def main() -> None:
     for n in (int(s) for s in args.sizes.split(",")):
         for seed in (int(s) for s in args.seeds.split(",")):
             lkh_runs = args.lkh_runs or (10 if n <= 500 else 1)
-            runs.append(measure(robot, obstacles, n, seed, lkh_runs))
+            runs.append(measure(robot, obstacles, n, seed, lkh_runs, extra))
     print(
         f"obstacles: {args.obstacles} ({len(obstacles)} cylinders); tuned MACO vs LKH-3 (elkai), "
         "times [s], lengths [mm]"
@@ -180,6 +215,16 @@ def main() -> None:
             f"{r.maco_length * 1e3:>10.3f} {100 * (r.maco_length / r.lkh_length - 1):>7.3f} "
             f"{r.maco_iterations:>4} {r.maco_best_iteration:>7}"
         )
+    planned = [r for r in runs if r.plan_times]
+    if planned:
+        stages = list(dict.fromkeys(k for r in planned for k in r.plan_times))
+        print(f"\nplan (workers {extra['workers']}): stage times [s]")
+        print(f"{'n':>5} {'seed':>4} " + "".join(f"{s[:12]:>13}" for s in stages) + "    total  ok")
+        for r in planned:
+            times = "".join(f"{r.plan_times.get(s, 0.0):>13.2f}" for s in stages)
+            total = sum(r.plan_times.values())
+            ok = "yes" if r.plan_ok else f"NO: {r.plan_problem}"
+            print(f"{r.n:>5} {r.seed:>4} {times} {total:>8.1f}  {ok}")
 
 
 if __name__ == "__main__":

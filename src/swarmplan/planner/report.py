@@ -21,6 +21,15 @@ from swarmplan.files import OutputSet
 from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.planner.result import Motion, Plan
+from swarmplan.planner.trajectory_report import CSV_NAME as TRAJECTORY_CSV
+from swarmplan.planner.trajectory_report import PLOT_NAME as TRAJECTORY_PLOT
+from swarmplan.planner.trajectory_report import (
+    motion_fields,
+    plot_trajectory,
+    summary_lines,
+    trajectory_csv,
+    trajectory_fields,
+)
 from swarmplan.scene import Scene
 from swarmplan.tour.lkh import REFERENCE_MISSING
 
@@ -223,7 +232,10 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
                 },
             }
         )
-    return {
+    if plan.trajectory is not None:
+        for entry, timing in zip(motions, plan.trajectory.motions, strict=True):
+            entry.update(motion_fields(plan, timing))
+    data = {
         "schema": SCHEMA_VERSION,
         "scene": scene.name,
         "scene_file": str(scene_file),
@@ -270,6 +282,10 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
         "seed": plan.seed,
         "timings_s": {k: round(v, 4) for k, v in plan.timings.items()},
     }
+    if plan.trajectory is not None:
+        data["cycle_time_s"] = round(plan.trajectory.cycle_time_s, 9)
+        data["trajectory"] = trajectory_fields(plan)
+    return data
 
 
 def _plot_order(plan: Plan, path: Path) -> None:
@@ -332,12 +348,14 @@ def _plot_ik(plan: Plan, path: Path) -> None:
 
 
 def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
-    """Write plan.json, joints.csv, positions.csv and the two convergence PNGs, atomically.
+    """Write plan.json, joints.csv, positions.csv, the two convergence PNGs and the trajectory.
 
-    Every file is written to a temporary file in ``out_dir`` first; only when all of them are
-    written are they renamed into place, plan.json last (:class:`~swarmplan.files.OutputSet`).
-    A failure (disk full, a file-size limit, Ctrl-C) leaves the previous outputs as they were
-    and names the file it was writing. plan.json is strict JSON (``null`` for the non-finite).
+    The trajectory (when the plan has one) is ``trajectory.csv`` and ``trajectory.png``
+    (:mod:`~swarmplan.planner.trajectory_report`). Every file is written to a temporary file in
+    ``out_dir`` first; only when all of them are written are they renamed into place, plan.json
+    last (:class:`~swarmplan.files.OutputSet`). A failure (disk full, a file-size limit, Ctrl-C)
+    leaves the previous outputs as they were and names the file it was writing. plan.json is
+    strict JSON (``null`` for the non-finite).
 
     Returns:
         Output name → path.
@@ -358,6 +376,11 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
         outputs.add_text(paths["positions"], table3_csv(plan.sequence, scene.scale, scene.units))
         outputs.add(paths["order_convergence"], lambda tmp: _plot_order(plan, tmp))
         outputs.add(paths["ik_convergence"], lambda tmp: _plot_ik(plan, tmp))
+        if plan.trajectory is not None:
+            paths["trajectory"] = out / TRAJECTORY_CSV
+            paths["trajectory_plot"] = out / TRAJECTORY_PLOT
+            outputs.add_text(paths["trajectory"], trajectory_csv(plan))
+            outputs.add(paths["trajectory_plot"], lambda tmp: plot_trajectory(plan, tmp))
         outputs.add_text(paths["plan"], text)  # last: its presence means a complete set
     return paths
 
@@ -454,7 +477,14 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
         for m in plan.motions
     ]
     headers = ["from", "to", "kind", "waypoints", f"EE path [{unit}]", f"clearance [{unit}]"]
-    lines.append(format_table([*headers, f"line error [{unit}]", "clear"], mrows))
+    headers += [f"line error [{unit}]", "clear"]
+    if plan.trajectory is not None:
+        headers += ["time [s]", "timing"]
+        for row, timing in zip(mrows, plan.trajectory.motions, strict=True):
+            row += [f"{timing.duration_s:.3f}", timing.method]
+    lines.append(format_table(headers, mrows))
+    if plan.trajectory is not None:
+        lines += summary_lines(plan.trajectory, len(plan.order))
     lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
     lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
     return "\n".join(lines)

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -15,6 +15,9 @@ from swarmplan.collision.motion import MotionCollision
 from swarmplan.ik import SequenceResult
 from swarmplan.scene import Scene
 from swarmplan.tour import TourResult
+
+if TYPE_CHECKING:
+    from swarmplan.planner.trajectory import Trajectory
 
 Progress = Callable[[str, dict], None]
 """``progress(stage, info)``: called as stages start and finish (and per target in IK)."""
@@ -100,6 +103,8 @@ class Plan:
             segment's length, free edges at their free motion's end-effector path length).
         reference_length: LKH-3's tour on the same costs [m] where the exact solver cannot run
             (``None``: it can, or elkai is not installed, or LKH found no tour).
+        trajectory: The motions timed under the joint limits, with the cycle time
+            (:mod:`~swarmplan.planner.trajectory`); ``None`` until that stage has run.
     """
 
     scene: Scene
@@ -122,6 +127,7 @@ class Plan:
     greedy_movement: float | None = None
     ordering_length: float | None = None
     reference_length: float | None = None
+    trajectory: Trajectory | None = None
 
     @property
     def ok(self) -> bool:
