@@ -15,8 +15,11 @@ from __future__ import annotations
 import contextlib
 import io
 import json
+import multiprocessing
+import os
 import re
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -101,9 +104,26 @@ class Runner:
 
     def run(self, seed: int) -> Run:
         if seed not in self.runs:
-            scene = generate_scene(seed, self.base / "scenes")
-            self.runs[seed] = plan_and_check(scene, self.base / f"plan_{seed}", seed=seed)
+            self.runs[seed] = _plan_seed(self.base, seed)
         return self.runs[seed]
+
+    def run_all(self, seeds) -> list[Run]:
+        """Plan the seeds not planned yet, one process per core (each plan is one process's
+        work: scenes this small never start the planner's own workers)."""
+        todo = [s for s in seeds if s not in self.runs]
+        workers = min(len(todo), len(os.sched_getaffinity(0)))
+        if workers > 1:
+            spawn = multiprocessing.get_context("spawn")
+            with ProcessPoolExecutor(workers, mp_context=spawn) as pool:
+                runs = pool.map(_plan_seed, [self.base] * len(todo), todo)
+                for seed, run in zip(todo, runs, strict=True):
+                    self.runs[seed] = run
+        return [self.run(seed) for seed in seeds]
+
+
+def _plan_seed(base: Path, seed: int) -> Run:
+    scene = generate_scene(seed, base / "scenes")
+    return plan_and_check(scene, base / f"plan_{seed}", seed=seed)
 
 
 @pytest.fixture(scope="session")
@@ -113,7 +133,7 @@ def runner(tmp_path_factory) -> Runner:
 
 @pytest.fixture(scope="session")
 def random_runs(runner) -> list[Run]:
-    return [runner.run(seed) for seed in SEEDS]
+    return runner.run_all(SEEDS)
 
 
 def _table(runs: list[Run]) -> str:

@@ -187,6 +187,7 @@ def order_on_motions(ctx: PlanContext, judge: Callable[[int, int], float]) -> To
             for i, j in todo:
                 judged.add((i, j))
                 lengths[i, j] = lengths[j, i] = judge(i, j)
+                ctx.report("order", {"event": "step", "done": len(judged), "total": None})
         return tour
 
     if ctx.exact_ok:

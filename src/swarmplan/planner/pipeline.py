@@ -244,15 +244,22 @@ def _select(
     closed, back = ctx.scene.tour.closed, ctx.settings.return_to_start
     chains: dict[int, list[np.ndarray]] = {}
     history: dict[tuple[int, ...], dict[int, np.ndarray]] = {}
+    rescued: dict[int, list[np.ndarray]] = {}  # both directions share the clearance searches
     for order in orders.values():  # the paper's least-movement chain joins the sets
         chain = solve_in_order(ctx, order)
         history[tuple(order)] = {step.index: step.result.history for step in chain.steps}
-        for step in rescue(ctx, chain, {}).steps:
+        for step in rescue(ctx, chain, rescued).steps:
             if step.result.reached:
                 chains.setdefault(step.index, []).append(step.result.q)
     book.add_configurations({t: np.array(Q) for t, Q in chains.items()})
     count = ctx.settings.selection
-    found = [s for s in (select(book, o, closed, back, count) for o in orders.values()) if s]
+
+    def on_round(rounds: int) -> None:
+        ctx.report("selection", {"event": "step", "done": rounds, "total": None})
+
+    found = [
+        s for s in (select(book, o, closed, back, count, on_round) for o in orders.values()) if s
+    ]
     if not found:
         return None, None, {}
     chosen = min(found, key=lambda s: s.movement)

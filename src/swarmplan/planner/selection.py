@@ -31,6 +31,7 @@ checked join to the next layer.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -215,7 +216,12 @@ def _shortest(joins: _Joins, first: int | None) -> tuple[float, list[int]]:
 
 
 def select(
-    book: EdgeBook, order: list[int], closed: bool, return_to_start: bool, count: str = "visits"
+    book: EdgeBook,
+    order: list[int],
+    closed: bool,
+    return_to_start: bool,
+    count: str = "visits",
+    on_round: Callable[[int], None] | None = None,
 ) -> Selection | None:
     """The least-joint-movement choice of configurations along ``order``, or ``None``.
 
@@ -225,6 +231,7 @@ def select(
         closed: Whether the tour returns to its first target.
         return_to_start: Whether the plan ends back at the start configuration.
         count: ``"visits"`` or ``"all"`` (see the module docstring).
+        on_round: Called with the number of shortest-path searches so far (progress).
 
     Returns:
         The :class:`Selection`, or ``None`` when no choice joins every layer.
@@ -232,8 +239,12 @@ def select(
     joins = _Joins(book, order, closed, return_to_start, count)
     firsts = range(len(joins.configs(order[0]))) if joins.repeat is not None else [None]
     best: tuple[float, list[int]] | None = None
+    rounds = 0
     for first in firsts:
         for _ in range(MAX_ROUNDS):
+            rounds += 1
+            if on_round is not None:
+                on_round(rounds)
             total, path = _shortest(joins, first)
             if not np.isfinite(total) or (best is not None and total >= best[0]):
                 break
