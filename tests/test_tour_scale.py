@@ -21,7 +21,8 @@ from swarmplan.tour import (
     solve_two_opt,
 )
 from swarmplan.tour.candidate_acs import construct, edge_slots
-from swarmplan.tour.maco import REFERENCE_MIN_N, _colony, _DenseColony
+from swarmplan.tour.dense_colony import _DenseColony
+from swarmplan.tour.maco import REFERENCE_MIN_N, _colony
 from swarmplan.tour.neighbour_search import changed_targets, neighbour_two_opt, search_scale
 from swarmplan.tour.neighbours import candidate_lists
 
