@@ -162,8 +162,8 @@ class MacoSettings:
         stopping after 100 without improvement, one group; from 50 targets on with candidate
         lists of 12 and 2-opt + Or-opt + 3-opt with Lin–Kernighan chains of up to 5 moves,
         below on the numpy path with 2-opt + Or-opt. Measured on the paper scene and two
-        harder ones (docs/ordering.md): every run of 100 reached the best known tour, within
-        50 iterations; on 150–1000 generated targets within 0.21 % of LKH-3
+        harder ones (docs/ordering.md): 100, 98 and 100 of 100 runs reached the optimum or
+        best known tour; on 150–1000 generated targets within 0.21 % of LKH-3
         (``scripts/bench_scale.py``).
 
         Overrides that are ``None`` keep the preset's value (use :func:`dataclasses.replace` to
