@@ -180,6 +180,8 @@ def test_items5_6_10_one_target_plan_is_strict_json_under_out(tmp_path, capsys, 
                     "order_convergence.png",
                     "plan.json",
                     "positions.csv",
+                    "trajectory.csv",
+                    "trajectory.png",
                 ]
             )
         ),

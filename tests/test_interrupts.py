@@ -93,3 +93,36 @@ def test_held_interrupts_raise_after_the_block():
         done.append("the block ran to its end")
     assert done == ["the block ran to its end"]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+def test_a_ctrl_c_wrapped_in_another_exception_is_still_a_ctrl_c(monkeypatch, capsys):
+    # Python turns a KeyboardInterrupt inside __set_name__ (a class body being imported) into a
+    # RuntimeError whose cause is the interrupt: exit 130 with the interrupt's line
+    from swarmplan import cli
+    from swarmplan.commands import check
+
+    def interrupted_import(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise RuntimeError("Error calling __set_name__ on 'Field' instance") from exc
+
+    monkeypatch.setattr(check, "run", interrupted_import)
+    assert cli.main(["check", str(SCENES / "paper.toml")]) == 130
+    assert capsys.readouterr().err == "swarmplan check: interrupted\n"
+    # a bug of ours is not mistaken for one
+    monkeypatch.setattr(check, "run", lambda args: 1 / 0)
+    assert cli.main(["check", str(SCENES / "paper.toml")]) == 1
+    assert "internal error: ZeroDivisionError" in capsys.readouterr().err
+
+
+def test_the_process_entry_point_exits_130_whatever_follows(tmp_path):
+    # run() leaves with 130 as soon as main returns it, even if the interpreter would end
+    # itself otherwise (here: a KeyboardInterrupt pending in an atexit hook)
+    code = (
+        "import atexit, sys; from swarmplan import cli; "
+        "atexit.register(lambda: (_ for _ in ()).throw(KeyboardInterrupt)); "
+        "cli.main = lambda: 130; cli.run()"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 130 and run.stderr == "", run.stderr

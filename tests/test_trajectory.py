@@ -6,6 +6,7 @@ geometry) along the timed paths, and sums and positions recomputed from the time
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 import numpy as np
@@ -30,8 +31,8 @@ from swarmplan.scene import load_scene
 
 DEG = np.pi / 180
 # A free motion of the paper arm around cylinder A (found by a seeded random search): its
-# polyline keeps 6.3 mm, but a blend of its corner with a 0.3 rad budget sweeps link 4 into the
-# cylinder's 1 mm margin.
+# polyline keeps 6.55 mm (independent dense sampling), but a blend of its corner with a 0.3 rad
+# budget sweeps link 4 into the cylinder's 1 mm margin.
 AROUND_A = (
     np.array(
         [
@@ -62,6 +63,12 @@ def world() -> ArmWorld:
     return ArmWorld(kin, spec.obstacles)
 
 
+def min_clearance_of_polyline(world: ArmWorld, waypoints: np.ndarray, n: int = 4000) -> float:
+    """Independent: the smallest link–obstacle distance along a joint-space polyline [m]."""
+    Q = np.concatenate([np.linspace(a, b, n) for a, b in itertools.pairwise(waypoints)])
+    return min(world.check(Q[i : i + 500], 0.0).min_distance for i in range(0, len(Q), 500))
+
+
 def min_clearance(world: ArmWorld, timed, n: int = 4001) -> float:
     """Independent: the smallest link–obstacle distance along a timed path, n samples [m]."""
     Q = timed.sample(np.linspace(0.0, timed.duration_s, n))[0]
@@ -72,7 +79,10 @@ def test_a_blend_that_cuts_into_a_cylinder_is_rejected(world):
     ctx = context(timing_deviation=0.3)
     limits = joint_limits(ctx.scene)
     motion = checked_motion(ctx, None, None, "free", AROUND_A)
-    assert motion.clear and motion.clearance_bound == pytest.approx(6.3e-3, abs=1e-4)
+    # the checker's bound is a lower bound of the independent clearance, and not a loose one
+    polyline = min_clearance_of_polyline(world, AROUND_A)
+    assert polyline == pytest.approx(6.55e-3, abs=5e-5)
+    assert motion.clear and polyline - 1.5e-3 <= motion.clearance_bound <= polyline + 1e-9
     (timing,) = time_plan(ctx, (motion,), limits).motions
     # the 0.3 rad blend was tried and rejected, with the reason
     (rejected,) = timing.rejected

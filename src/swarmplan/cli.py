@@ -9,6 +9,15 @@ this module imports nothing heavy at the top, so Ctrl-C is handled from the firs
 
 Warnings of the libraries underneath are not shown (the one-line contract holds for them too);
 ``SWARMPLAN_DEBUG=1`` shows them, and the traceback of an internal error.
+
+The process entry point is :func:`run` (the ``swarmplan`` script, ``python -m swarmplan.cli``),
+not :func:`main`: under load a Ctrl-C 0.4 s into ``plan`` once printed the one line and still
+ended the process with SIGINT (status -2), past :func:`main`'s return (the interpreter, or C
+code it ran, kept the interrupt). :func:`run` leaves with ``os._exit(130)`` as soon as
+:func:`main` returns 130, after flushing, so nothing later can turn it into a signal death. A
+Ctrl-C that Python wraps in another exception (``__set_name__`` in a class body being imported
+turns it into a ``RuntimeError``) is still a Ctrl-C: 130 and the same line, never "internal
+error".
 """
 
 from __future__ import annotations
@@ -61,6 +70,23 @@ def _debug() -> bool:
     return os.environ.get("SWARMPLAN_DEBUG", "") not in ("", "0")
 
 
+def _interrupted(exc: BaseException | None) -> bool:
+    """Whether a Ctrl-C is the cause (or context) of ``exc``."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def _report_interrupt(name: str, exc: BaseException) -> int:
+    note = getattr(exc, "note", "")
+    print(f"{name}: interrupted" + (f"; {_one_line(note)}" if note else ""), file=sys.stderr)
+    return 130
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line and return its exit status."""
     words = list(sys.argv[1:] if argv is None else argv)
@@ -80,9 +106,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{name}: error: {_one_line(exc)}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt as exc:
-        note = getattr(exc, "note", "")
-        print(f"{name}: interrupted" + (f"; {_one_line(note)}" if note else ""), file=sys.stderr)
-        return 130
+        return _report_interrupt(name, exc)
     except BrokenPipeError:  # output piped into e.g. `head`: not an error of ours
         sys.stderr.close()
         return 0
@@ -94,6 +118,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{name}: error: out of memory (lower the sizes in the scene)", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug of ours: still one line, unless debugging
+        if _interrupted(exc):
+            return _report_interrupt(name, exc)
         if _debug():
             raise
         text = _one_line(exc)[:300]
@@ -105,5 +131,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
+def run() -> NoReturn:
+    """The process entry point: exit with :func:`main`'s status, 130 on Ctrl-C in any case."""
+    code = main()
+    if code == 130:  # the interpreter may have been marked to end with SIGINT: leave now
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    run()

@@ -285,6 +285,9 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
     if plan.trajectory is not None:
         data["cycle_time_s"] = round(plan.trajectory.cycle_time_s, 9)
         data["trajectory"] = trajectory_fields(plan)
+        # wall times stay with the other wall times: everything else is the same for the same seed
+        data["timings_s"]["trajectory_compute"] = round(plan.trajectory.compute_time_s, 4)
+        data["timings_s"]["trajectory_check"] = round(plan.trajectory.check_time_s, 4)
     return data
 
 

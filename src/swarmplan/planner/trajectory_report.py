@@ -83,8 +83,6 @@ def trajectory_fields(plan: Plan) -> dict:
         "timing_deviation_deg": round(float(np.rad2deg(settings.timing_deviation)), 9),
         "check_allowance": float(plan.scene.to_unit(trajectory.allowance)),
         "methods": dict(sorted(methods.items())),
-        "compute_s": round(trajectory.compute_time_s, 4),
-        "check_s": round(trajectory.check_time_s, 4),
     }
 
 
