@@ -251,7 +251,7 @@ def test_item7_failed_write_keeps_the_earlier_plan(tmp_path, one_target_plan, mo
 
 
 def test_item7_write_failure_is_one_line_naming_the_file(tmp_path, capsys, monkeypatch):
-    import swarmplan.files as files
+    import swarmplan.io.files as files
 
     real = files.stage
 

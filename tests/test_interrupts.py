@@ -2,7 +2,7 @@
 
 Subprocesses get SIGINT early (while the heavy modules load: numpy, Pinocchio, and through
 a DH table yourdfpy and trimesh, whose import guards used to swallow it) and mid-run (while
-the planner works). In-process: :func:`swarmplan.interrupts.held_interrupts` keeps a Ctrl-C
+the planner works). In-process: :func:`swarmplan.io.interrupts.held_interrupts` keeps a Ctrl-C
 that arrives inside its block and raises it after.
 """
 
@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from conftest import ROBOTS, SCENES
 
-from swarmplan.interrupts import held_interrupts
+from swarmplan.io.interrupts import held_interrupts
 
 
 def dh_scene(tmp_path: Path) -> Path:

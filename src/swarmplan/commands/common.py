@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from swarmplan import strict_json
 from swarmplan.errors import InputError
+from swarmplan.io import strict_json
 from swarmplan.robot import Robot
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import read_toml

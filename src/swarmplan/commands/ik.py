@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 
-from swarmplan import files
 from swarmplan.commands.common import print_json, seed_arg
 from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InfeasibleError, InputError
+from swarmplan.io import files
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.sections import IK_PRESETS, IK_SOLVERS, IKSettings
 

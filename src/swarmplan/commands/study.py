@@ -18,11 +18,11 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from swarmplan import files, strict_json
 from swarmplan.commands.common import seed_arg, size_arg
 from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError, Interrupted
 from swarmplan.ik.tables import format_table
+from swarmplan.io import files, strict_json
 from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.scene.limits import STUDY_RUNS, STUDY_WORKERS, check_size, order_limits

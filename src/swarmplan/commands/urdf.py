@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from swarmplan import files
+from swarmplan.io import files
 from swarmplan.robot.dh import load_dh_table, urdf_string
 
 

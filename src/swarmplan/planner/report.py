@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 
-from swarmplan import strict_json
 from swarmplan.collision import ConfigsCheck
-from swarmplan.files import OutputSet
 from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
+from swarmplan.io import strict_json
+from swarmplan.io.files import OutputSet
 from swarmplan.planner.result import Motion, Plan
 from swarmplan.planner.trajectory_report import CSV_NAME as TRAJECTORY_CSV
 from swarmplan.planner.trajectory_report import PLOT_NAME as TRAJECTORY_PLOT
@@ -356,7 +356,7 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
     The trajectory (when the plan has one) is ``trajectory.csv`` and ``trajectory.png``
     (:mod:`~swarmplan.planner.trajectory_report`). Every file is written to a temporary file in
     ``out_dir`` first; only when all of them are written are they renamed into place, plan.json
-    last (:class:`~swarmplan.files.OutputSet`). A failure (disk full, a file-size limit, Ctrl-C)
+    last (:class:`~swarmplan.io.files.OutputSet`). A failure (disk full, a file-size limit, Ctrl-C)
     leaves the previous outputs as they were and names the file it was writing. plan.json is
     strict JSON (``null`` for the non-finite).
 

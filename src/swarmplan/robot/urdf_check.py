@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.errors import RobotError
-from swarmplan.files import read_file_bytes
+from swarmplan.io.files import read_file_bytes
 
 MAX_URDF_BYTES = 50 * 2**20
 """Largest URDF file read [bytes] (50 MiB)."""

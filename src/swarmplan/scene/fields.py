@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import SceneError
-from swarmplan.files import MAX_FILE_BYTES, read_file_bytes
+from swarmplan.io.files import MAX_FILE_BYTES, read_file_bytes
 
 _MISSING = object()
 

@@ -20,7 +20,7 @@ import numpy as np
 
 from swarmplan.errors import SceneError
 from swarmplan.geometry import homogeneous, rotation_from_rpy
-from swarmplan.interrupts import import_guarded
+from swarmplan.io.interrupts import import_guarded
 
 if TYPE_CHECKING:
     import trimesh

@@ -320,7 +320,7 @@ def write_html(viewer: Viewer, path: str | Path) -> Path:
     Returns:
         The written path.
     """
-    from swarmplan import files
+    from swarmplan.io import files
 
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.errors import InputError
-from swarmplan.files import read_file_bytes
+from swarmplan.io.files import read_file_bytes
 from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import Fields
