@@ -71,3 +71,29 @@ def test_ik_progress_lines(tmp_path, capsys):
     assert main(["ik", str(scene), "--progress"]) == 0
     err = capsys.readouterr().err
     assert "swarmplan ik: [ik] started (3 steps)" in err and "[ik] done in" in err
+
+
+def test_every_long_stage_of_the_planner_reports_its_steps(tmp_path):
+    # a scene with a huge mesh spends minutes in the motion checks: the motions and trajectory
+    # stages report each motion, so a log shows the run is alive (issue 13, item 14)
+    from dataclasses import replace
+
+    from swarmplan.planner import plan
+    from swarmplan.scene import load_scene
+
+    scene = load_scene(write_scene(tmp_path))
+    scene = replace(scene, collision=replace(scene.collision, link_margin=1e-3))
+    events: dict[str, list[dict]] = {}
+    result = plan(
+        scene, seed=0, progress=lambda stage, info: events.setdefault(stage, []).append(info)
+    )
+    n_motions = len(result.motions)
+    for stage, total in [
+        ("configurations", len(scene.targets)),
+        ("motions", n_motions),
+        ("trajectory", n_motions),
+    ]:
+        kinds = [e["event"] for e in events[stage]]
+        assert kinds[0] == "start" and kinds[-1] == "done", stage
+        steps = [e for e in events[stage] if e["event"] == "step"]
+        assert [s["done"] for s in steps][-1] == total and {s["total"] for s in steps} == {total}

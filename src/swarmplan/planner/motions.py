@@ -86,10 +86,11 @@ def checked_motion(
 def assemble(ctx: PlanContext, selection: Selection) -> tuple[Motion, ...]:
     """The checked motions of a selection, in execution order (see the module docstring)."""
     motions: list[Motion] = []
-    for leg in selection.legs:
+    for k, leg in enumerate(selection.legs):
         start = None if leg.start == START else leg.start
         end = None if leg.end == START else leg.end
         motions.append(checked_motion(ctx, start, end, leg.kind, leg.motion.waypoints))
+        ctx.report("motions", {"event": "step", "done": k + 1, "total": len(selection.legs)})
     return tuple(motions)
 
 

@@ -393,10 +393,11 @@ def time_plan(ctx: PlanContext, motions: tuple[Motion, ...], limits: JointLimits
     check_spent: list[float] = []
     visited: set[int] = set()
     out, clock = [], 0.0
-    for motion in motions:
+    for k, motion in enumerate(motions):
         timed, rejected, clearance, line_error, samples = time_motion(
             ctx, checks, motion, limits, spent, check_spent
         )
+        ctx.report("trajectory", {"event": "step", "done": k + 1, "total": len(motions)})
         dwell = 0.0
         if motion.end is not None and motion.end not in visited:
             visited.add(motion.end)
