@@ -15,7 +15,7 @@ from swarmplan.cli import main
 from swarmplan.errors import SceneError
 from swarmplan.ik import DLSSettings, PSOSettings, QPSOSettings
 from swarmplan.scene import load_scene
-from swarmplan.scene.sections import IKSettings
+from swarmplan.scene.solver_sections import IKSettings
 
 PAPER = tomllib.loads((SCENES / "paper.toml").read_text())
 PAPER["robot"]["urdf"] = str(ROBOTS / "table1_arm.urdf")

@@ -10,7 +10,7 @@ from conftest import ROBOTS, SCENES
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
 from swarmplan.scene import load_scene
-from swarmplan.scene.sections import OrderSettings
+from swarmplan.scene.solver_sections import OrderSettings
 
 OPTIMUM_MM = 1931.7726
 

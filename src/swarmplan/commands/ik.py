@@ -19,7 +19,7 @@ from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InfeasibleError, InputError
 from swarmplan.io import files
 from swarmplan.scene import Scene, load_scene
-from swarmplan.scene.sections import IK_PRESETS, IK_SOLVERS, IKSettings
+from swarmplan.scene.solver_sections import IK_PRESETS, IK_SOLVERS, IKSettings
 
 
 def register(sub: argparse._SubParsersAction) -> None:

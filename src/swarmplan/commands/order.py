@@ -14,7 +14,7 @@ from swarmplan.planner.ordering import run_order
 from swarmplan.planner.setup import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.scene.limits import check_size, order_limits
-from swarmplan.scene.sections import ORDER_SOLVERS
+from swarmplan.scene.solver_sections import ORDER_SOLVERS
 from swarmplan.tour import MAX_EXACT_NODES, reference_length, solve_exact
 from swarmplan.tour.lkh import REFERENCE_MISSING
 from swarmplan.tour.maco import PRESETS

@@ -17,7 +17,7 @@ import numpy as np
 from swarmplan.errors import InfeasibleError
 from swarmplan.ik import SequenceResult
 from swarmplan.planner.setup import PlanContext
-from swarmplan.scene.sections import OrderSettings
+from swarmplan.scene.solver_sections import OrderSettings
 from swarmplan.tour import (
     TourProblem,
     TourResult,

@@ -31,7 +31,7 @@ from swarmplan.planner.result import Progress
 from swarmplan.planner.timing import JointLimits
 from swarmplan.robot import Robot
 from swarmplan.scene import Box, Cylinder, Mesh, Obstacle, Scene, Sphere
-from swarmplan.scene.sections import PlanSettings
+from swarmplan.scene.plan_section import PlanSettings
 from swarmplan.scene.shapes import load_mesh, obstacle_transform
 from swarmplan.tour import MAX_EXACT_NODES, TourProblem
 

@@ -3,15 +3,20 @@
 A size setting that is absurd (``ants = 100000000``) would fail only later, as a multi-GB
 allocation or an endless run. Each setting has a hard maximum and, where memory grows with it,
 an estimate of the bytes each unit costs; :func:`check_size` refuses a value above either bound
-with one line that names the memory it would take. The scene sections and the command-line
-overrides (``--ants``, ``--runs``, …) both go through it, so the bounds are the same everywhere.
+with one line that names the memory it would take. The scene sections (through
+:func:`read_size`) and the command-line overrides (``--ants``, ``--runs``, …) both go through it,
+so the bounds are the same everywhere.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from swarmplan.errors import InputError
+
+if TYPE_CHECKING:
+    from swarmplan.scene.fields import Fields
 
 MEMORY_BUDGET_BYTES = 2 * 2**30
 """Most memory one size setting may make a solver allocate [bytes] (2 GiB)."""
@@ -70,6 +75,15 @@ def check_size(value: int, limit: SizeLimit, *, field: str, file: str | None = N
             field=field,
         )
     raise InputError(f"expected at most {bound}, got {value}", file=file, field=field)
+
+
+def read_size(fields: Fields, key: str, default: object, minimum: int, limit: SizeLimit) -> int:
+    """A scene table's integer size setting, at least ``minimum``, within its :class:`SizeLimit`."""
+    value = fields.integer(key, default, minimum=minimum)
+    try:
+        return check_size(value, limit, field=fields.field(key), file=fields.file)
+    except InputError as exc:
+        raise fields.fail(key, exc.message) from None
 
 
 def order_limits(n_targets: int) -> dict[str, SizeLimit]:

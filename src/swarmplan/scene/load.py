@@ -5,9 +5,10 @@ Everything is converted to SI once, here; :attr:`Scene.scale` converts back for 
 Every problem is reported as one :class:`~swarmplan.errors.SceneError` line naming the file and
 the field. See ``scenes/paper.toml`` for a complete example and the README for the schema.
 
-The settings sections (``[tour]``, ``[collision]``, ``[order]``, ``[ik]``, ``[plan]``) are parsed
-by :mod:`swarmplan.scene.sections` into typed, frozen fields of :class:`Scene`, with their
-defaults when a section is absent.
+The settings sections are parsed into typed, frozen fields of :class:`Scene`, with their
+defaults when a section is absent: ``[tour]``, ``[collision]`` and the ``[robot]`` joint limits by
+:mod:`swarmplan.scene.task_sections`, ``[order]`` and ``[ik]`` (solvers and their presets) by
+:mod:`swarmplan.scene.solver_sections`, ``[plan]`` by :mod:`swarmplan.scene.plan_section`.
 """
 
 from __future__ import annotations
@@ -21,21 +22,17 @@ import numpy as np
 from swarmplan.errors import RobotError, SceneError
 from swarmplan.robot import Robot, joint_unit_factor
 from swarmplan.scene.fields import Fields, read_toml
-from swarmplan.scene.sections import (
+from swarmplan.scene.plan_section import PlanSettings, parse_plan
+from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
+from swarmplan.scene.solver_sections import IKSettings, OrderSettings, parse_ik, parse_order
+from swarmplan.scene.task_sections import (
     CollisionSettings,
-    IKSettings,
     JointLimitSettings,
-    OrderSettings,
-    PlanSettings,
     TourSettings,
     parse_collision,
-    parse_ik,
     parse_joint_limits,
-    parse_order,
-    parse_plan,
     parse_tour,
 )
-from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
 from swarmplan.scene.units import METRES_PER_UNIT
 
 OBSTACLE_TYPES = ("box", "cylinder", "mesh", "sphere")
