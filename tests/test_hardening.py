@@ -562,7 +562,7 @@ class _Check:
     ],
 )
 def test_item17_advice_depends_on_the_sign(paper_scene, distance, wanted, unwanted):
-    from swarmplan.planner.report import _not_clear
+    from swarmplan.planner.problems import _not_clear
 
     text = _not_clear(paper_scene, _Check(distance), 0.005, clearest=True)
     assert wanted in text and unwanted not in text

@@ -16,7 +16,7 @@ import pinocchio as pin
 import pytest
 
 from swarmplan.planner.motions import checked_motion
-from swarmplan.planner.report import motion_problem
+from swarmplan.planner.problems import motion_problem
 from swarmplan.planner.setup import (
     PlanContext,
     arm_checker,

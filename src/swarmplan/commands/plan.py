@@ -108,7 +108,7 @@ def run(args: argparse.Namespace) -> int:
     if args.link_margin is not None:
         collision = replace(scene.collision, link_margin=args.link_margin * scene.scale)
         scene = replace(scene, collision=collision)
-    from swarmplan.planner.report import start_problem
+    from swarmplan.planner.problems import start_problem
     from swarmplan.planner.setup import arm_checker
 
     problem = start_problem(scene, arm_checker(scene))  # before the work, not blamed on a target

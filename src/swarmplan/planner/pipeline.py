@@ -60,7 +60,7 @@ from swarmplan.planner.edges import EdgeBook
 from swarmplan.planner.motions import assemble
 from swarmplan.planner.ordering import order_on_motions
 from swarmplan.planner.parallel import configuration_sets
-from swarmplan.planner.report import find_problems
+from swarmplan.planner.problems import find_problems
 from swarmplan.planner.result import Plan, Progress
 from swarmplan.planner.selection import Selection, greedy, select
 from swarmplan.planner.setup import (

@@ -1,6 +1,7 @@
-"""Report a plan: its problems, the terminal summary, plan.json, tables and convergence plots.
+"""Report a plan: the terminal summary, plan.json, tables and convergence plots.
 
-The tables are shaped like the paper's Tables 2 and 3, the plots like its Figures 3 and 7.
+The tables are shaped like the paper's Tables 2 and 3, the plots like its Figures 3 and 7. The
+plan's problems are found by :mod:`~swarmplan.planner.problems`; this module only writes them.
 
 Lengths are written in the scene's unit, joint values in degrees (prismatic joints in the scene's
 unit). The plan.json schema is documented in the README ("plan.json").
@@ -15,12 +16,10 @@ from typing import Any
 
 import numpy as np
 
-from swarmplan.collision import ConfigsCheck
-from swarmplan.ik import SequenceResult
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.io import strict_json
 from swarmplan.io.files import OutputSet
-from swarmplan.planner.result import Motion, Plan
+from swarmplan.planner.result import Plan
 from swarmplan.planner.trajectory_report import CSV_NAME as TRAJECTORY_CSV
 from swarmplan.planner.trajectory_report import PLOT_NAME as TRAJECTORY_PLOT
 from swarmplan.planner.trajectory_report import (
@@ -46,114 +45,8 @@ def length_text(scene: Scene, value_m: float) -> str:
     return f"{value_m / scene.scale:.{LENGTH_DECIMALS.get(scene.units, 6)}f}"
 
 
-def _unit(scene: Scene, value_m: float) -> str:
-    """A length in a message: 4 significant digits and the unit (0.0099 m stays 0.0099 m)."""
-    return f"{value_m / scene.scale:.4g} {scene.units}"
-
-
 def _plural(count: int, word: str) -> str:
     return f"{count} {word}" + ("" if count == 1 else "s")
-
-
-def _where(m: Motion) -> str:
-    start = "start" if m.start is None else f"target {m.start}"
-    end = "start" if m.end is None else f"target {m.end}"
-    return f"motion {start} → {end} ({m.kind})"
-
-
-def motion_problem(scene: Scene, m: Motion, link_margin: float, tolerance: float) -> str | None:
-    """What is wrong with one motion, in one line, or ``None`` when it passes its check."""
-    if m.clear:
-        return None
-    c = m.collision
-    if c is not None and c.self_collision:
-        return f"{_where(m)}: the arm collides with itself ({c.link} vs {c.obstacle})"
-    if c is not None and not c.proven:
-        return (
-            f"{_where(m)}: its clearance cannot be proven to keep link_margin "
-            f"{_unit(scene, link_margin)} between samples ({c.link} vs {c.obstacle})"
-        )
-    if c is not None:
-        return f"{_where(m)} collides: {c.link} vs {c.obstacle}"
-    what = "its segment" if m.kind == "line" else "its target"
-    return (
-        f"{_where(m)} leaves {what} by {_unit(scene, m.line_error)}, more than line_tolerance "
-        f"{_unit(scene, tolerance)}"
-    )
-
-
-def find_problems(ctx, sequence: SequenceResult, target_check: ConfigsCheck, motions) -> tuple:
-    """Why a plan is not complete and clear, one line per problem.
-
-    A line per unreachable target, per target that is not clear (naming the closest link and
-    obstacle, or the self-collision) and per motion that fails its kind's check.
-    """
-    scene, checker = ctx.scene, ctx.checker
-    out = []
-    problem = start_problem(scene, checker)
-    if problem is not None:  # say so first: every motion from it fails, not target 0's fault
-        out.append(problem)
-    for step in sequence.steps:
-        if step.unreachable:
-            out.append(
-                f"target {step.index} is unreachable (residual {_unit(scene, step.result.error)})"
-            )
-    for k, clear in enumerate(target_check.clear):
-        if not clear and not sequence.steps[k].unreachable:
-            check = checker.check(sequence.steps[k].result.q)
-            what = _not_clear(scene, check, checker.link_margin, clearest=True)
-            out.append(f"target {sequence.steps[k].index}: {what}")
-    for m in motions:
-        line = motion_problem(scene, m, checker.link_margin, ctx.settings.line_tolerance)
-        if line is not None:
-            out.append(line)
-    return tuple(out)
-
-
-def start_problem(scene: Scene, checker: Any) -> str | None:
-    """Why the start configuration is not clear, in one line, or ``None`` when it is.
-
-    Checked before planning: a colliding start makes every motion from it fail, which the
-    planner would otherwise report against the first target or the tour.
-    """
-    check = checker.check(scene.start)
-    if check.clear:
-        return None
-    if check.self_collision or check.min_distance >= checker.link_margin:
-        what = f"the arm collides with itself ({check.link} vs {check.obstacle})"
-    elif check.min_distance < 0:
-        what = (
-            f"link {check.link} penetrates {check.obstacle} by {_unit(scene, -check.min_distance)}"
-        )
-    else:
-        what = (
-            f"link {check.link} keeps {_unit(scene, check.min_distance)} from {check.obstacle}, "
-            f"less than link_margin {_unit(scene, checker.link_margin)}"
-        )
-    return f"the start configuration is not clear: {what}; change [robot] start (or the obstacle)"
-
-
-def _not_clear(scene: Scene, check: Any, link_margin: float, clearest: bool = False) -> str:
-    """Why a configuration is not clear, with the fix that can help, in one clause.
-
-    A self-collision; a link inside an obstacle ("penetrates": lowering the margin cannot help,
-    the target or the obstacle has to move); or a clearance below ``link_margin`` (lowering it
-    helps).
-    """
-    pair = f"{check.link} vs {check.obstacle}"
-    if check.self_collision or check.min_distance >= link_margin:
-        return f"the arm collides with itself ({pair})"
-    subject = "the clearest configuration found" if clearest else "the arm"
-    if check.min_distance < 0:
-        return (
-            f"{subject}: link {check.link} penetrates {check.obstacle} by "
-            f"{_unit(scene, -check.min_distance)}; move the target or the obstacle"
-        )
-    return (
-        f"{subject} keeps {_unit(scene, check.min_distance)} ({pair}), less than link_margin "
-        f"{_unit(scene, link_margin)}; lower [collision] link_margin (or --link-margin) or move "
-        "the target"
-    )
 
 
 def _finite(value: Any) -> float | None:

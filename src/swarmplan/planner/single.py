@@ -22,7 +22,7 @@ from swarmplan.errors import InfeasibleError
 from swarmplan.planner.configurations import RescueCache, solve_targets
 from swarmplan.planner.motions import edge_motion_clear, plan_motions
 from swarmplan.planner.ordering import edge_key, screen_edges, solve_order
-from swarmplan.planner.report import find_problems
+from swarmplan.planner.problems import find_problems
 from swarmplan.planner.result import Plan
 from swarmplan.planner.setup import PlanContext
 from swarmplan.tour import solve_exact
