@@ -31,38 +31,25 @@ Decisions (OMPL 2.0.1, nanobind bindings; see NOTES.md for the evidence):
   ``repair_refinement`` times the resolution, at most ``max_repairs`` times in total, else
   ``None``. The final polyline must pass ``motion_valid`` as
   a whole (if the simplified one does not, the unsimplified one is tried, else ``None``).
-* **Quiet.** OMPL's log level is set to ``LOG_NONE`` for the duration of each OMPL solve and
-  restored after (the wheel's default is ``LOG_DEBUG``). nanobind reports "leaked instances /
-  types / functions" at exit when OMPL objects are still alive then. So every OMPL object is a
-  local of one helper (``_rrt_connect``) that deletes them in ``finally``; the callbacks handed to
-  OMPL refer only to plain Python state (``_Query``), never to OMPL objects; the state callback
-  copies the OMPL state into numpy and drops it before calling ``is_valid``. An exception raised
-  by ``is_valid`` inside OMPL is caught, ends the solve, and is re-raised once the OMPL objects are
-  gone; its traceback then reaches only OMPL-free frames (a callback frame's ``f_back`` is the
-  helper's frame, hence the explicit deletes).
-* **Threads.** OMPL's seed generator and log level are process-global, so OMPL solves are
-  serialised by a lock; concurrent calls are safe but do not run OMPL in parallel.
+* **Quiet, threads.** The OMPL solve itself, silent and serialised, is
+  :func:`~swarmplan.planner.rrt_connect.rrt_connect`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import itertools
 import math
 import operator
-import threading
 import time
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from ompl import base as ob
-from ompl import geometric as og
-from ompl import util as ou
 
+from swarmplan.planner.rrt_connect import rrt_connect, seed_for_solve
 from swarmplan.planner.shortcut import simplify_path
 
 __all__ = ["FreeMotionSettings", "FreePath", "plan_free_motion"]
@@ -73,8 +60,6 @@ MotionCheck = Callable[[np.ndarray], bool]
 """``motion_valid(W)``: True when polyline ``W`` (M, nq) [rad], straight joint-space edges, is
 collision-free (the caller's exact check)."""
 
-_OMPL_LOCK = threading.RLock()
-_OMPL_SEED_MODULUS = 2_147_483_562  # seeds 1..2**31-2 (ranlux24_base reduces seeds mod 2147483563)
 _SHORTCUT_STREAM = 0x5C0DE  # SeedSequence key separating the shortcut stream from OMPL's seeds
 
 
@@ -318,13 +303,9 @@ class _Query:
         """
         if time.perf_counter() > self.deadline:
             return None
-        ompl_seed = 1 + int(
-            np.random.SeedSequence([self.seed, self.ompl_solves]).generate_state(1)[0]
-            % _OMPL_SEED_MODULUS
-        )
+        ompl_seed = seed_for_solve(self.seed, self.ompl_solves)
         self.ompl_solves += 1
-        with _OMPL_LOCK, _quiet_ompl():
-            raw = _rrt_connect(a, b, resolution, ompl_seed, self)
+        raw = rrt_connect(a, b, resolution, ompl_seed, self)
         if self.error is not None:
             error, self.error = self.error, None
             raise error
@@ -344,84 +325,6 @@ class _Query:
             out.append(q)
         return np.array(out)
 
-    def ompl_validity_checker(self, nq: int) -> Callable[[ob.State], bool]:
-        """The ``is_valid`` adapter given to OMPL (refers to ``self`` only, never to OMPL)."""
-
-        def check(state: ob.State) -> bool:
-            if self.error is not None:
-                return False
-            q = np.array(state[0:nq], dtype=np.float64)
-            del state  # keep OMPL's state out of any traceback
-            try:
-                return self.valid(q)
-            except BaseException as exc:
-                self.error = exc
-                return False
-
-        return check
-
-    def ompl_termination(self) -> Callable[[], bool]:
-        """The termination predicate given to OMPL: iteration budget, error, time cap."""
-        budget = self.settings.max_iterations
-        count = 0
-
-        def terminate() -> bool:
-            nonlocal count
-            if count >= budget or self.error is not None or time.perf_counter() > self.deadline:
-                return True
-            count += 1
-            self.iterations += 1
-            return False
-
-        return terminate
-
-
-def _rrt_connect(
-    a: np.ndarray, b: np.ndarray, resolution: float, ompl_seed: int, query: _Query
-) -> np.ndarray | None:
-    """One seeded OMPL RRT-Connect solve; every OMPL object is local and dropped on return.
-
-    The OMPL locals are deleted explicitly in ``finally``: a Python frame entered from OMPL
-    (``is_valid``) has this frame as ``f_back``, so an exception raised there and kept by the
-    caller keeps this frame, and would keep its OMPL objects alive until exit (nanobind then
-    reports leaks).
-
-    Returns:
-        (M, nq) waypoints of the exact solution, or ``None`` (budget reached or error).
-    """
-    nq = a.size
-    space = bounds = si = start = goal = pdef = planner = status = states = None
-    try:
-        ou.RNG.setSeed(ompl_seed)  # re-seeds OMPL's global seed generator, before any object
-        space = ob.RealVectorStateSpace(nq)
-        bounds = ob.RealVectorBounds(nq)
-        for i in range(nq):
-            bounds.setLow(i, float(query.lower[i]))
-            bounds.setHigh(i, float(query.upper[i]))
-        space.setBounds(bounds)
-        si = ob.SpaceInformation(space)
-        si.setStateValidityChecker(query.ompl_validity_checker(nq))
-        si.setStateValidityCheckingResolution(resolution)
-        si.setup()
-        start = si.allocState()
-        goal = si.allocState()
-        start[0:nq] = a.tolist()
-        goal[0:nq] = b.tolist()
-        pdef = ob.ProblemDefinition(si)
-        pdef.setStartAndGoalStates(start, goal)
-        planner = og.RRTConnect(si)
-        if query.settings.range is not None:
-            planner.setRange(query.settings.range)
-        planner.setProblemDefinition(pdef)
-        planner.setup()
-        status = planner.solve(ob.PlannerTerminationCondition(query.ompl_termination()))
-        if status.getStatus() != ob.PlannerStatus.EXACT_SOLUTION or query.error is not None:
-            return None
-        states = pdef.getSolutionPath().getStates()
-        return np.array([s[0:nq] for s in states], dtype=np.float64)
-    finally:
-        del space, bounds, si, start, goal, pdef, planner, status, states
-
 
 @functools.lru_cache(maxsize=1024)
 def _bisection_order(n: int) -> tuple[int, ...]:
@@ -437,17 +340,6 @@ def _bisection_order(n: int) -> tuple[int, ...]:
         if hi > mid:
             queue.append((mid + 1, hi))
     return tuple(order)
-
-
-@contextlib.contextmanager
-def _quiet_ompl() -> Iterator[None]:
-    """Set OMPL's log level to LOG_NONE, restoring the previous level afterwards."""
-    previous = ou.getLogLevel()
-    ou.setLogLevel(ou.LOG_NONE)
-    try:
-        yield
-    finally:
-        ou.setLogLevel(previous)
 
 
 def _as_limits(lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
