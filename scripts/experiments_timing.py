@@ -16,7 +16,7 @@ import toppra.algorithm
 import toppra.constraint
 from bench_timing import LIMITS, dense_motion, sparse_motion
 
-from swarmplan.planner import timing, timing_law, toppra_paths
+from swarmplan.planner import timing, timing_law, toppra_paths, toppra_run
 
 
 def _worst(qd: np.ndarray, qdd: np.ndarray) -> str:
@@ -114,11 +114,11 @@ def junction() -> None:
     for seed in range(5):
         W = timing_law.merge_collinear(sparse_motion(np.random.default_rng(seed)))
         geometry = toppra_paths.blend_geometry(W, 0.01)
-        grid = toppra_paths.gridpoints(geometry, 200)
+        grid = toppra_run.gridpoints(geometry, 200)
         out = []
         for name, acceleration in (
             ("stock", toppra.constraint.JointAccelerationConstraint),
-            ("one-sided", toppra_paths.OneSidedJointAcceleration),
+            ("one-sided", toppra_run.OneSidedJointAcceleration),
         ):
             constraints = [
                 toppra.constraint.JointVelocityConstraint(LIMITS.velocity),
@@ -144,13 +144,13 @@ def safety() -> None:
     rng = np.random.default_rng(1)
     motions = [dense_motion(rng) for _ in range(10)] + [sparse_motion(rng) for _ in range(10)]
     runs = {"n": 0}
-    original = toppra_paths.run_toppra
+    original = toppra_run.run_toppra
 
     def counting(*args):
         runs["n"] += 1
         return original(*args)
 
-    toppra_paths.run_toppra = counting
+    toppra_run.run_toppra = counting
     try:
         base = None
         for factor in (0.999, 0.995, 0.99, 0.98):
@@ -169,7 +169,7 @@ def safety() -> None:
                 f"{runs['n'] / len(motions):.2f}"
             )
     finally:
-        toppra_paths.run_toppra = original
+        toppra_run.run_toppra = original
 
 
 def densify() -> None:

@@ -9,7 +9,7 @@ import pytest
 import toppra
 from scipy.interpolate import CubicSpline
 
-from swarmplan.planner import timing_law, toppra_paths
+from swarmplan.planner import timing_law, toppra_paths, toppra_run
 from swarmplan.planner.timing import (
     JointLimits,
     TimedMotion,
@@ -335,8 +335,8 @@ def test_blend_path_is_continuous_with_unit_speed():
 def test_one_sided_constraint_matches_toppra_on_smooth_paths():
     # guards the reliance on toppra's layout of the Interpolation coefficients
     geometry = toppra_paths.spline_geometry(dense_path(1), None)
-    grid = toppra_paths.gridpoints(geometry, 200)
-    ours = toppra_paths.OneSidedJointAcceleration(LIMITS.acceleration).compute_constraint_params(
+    grid = toppra_run.gridpoints(geometry, 200)
+    ours = toppra_run.OneSidedJointAcceleration(LIMITS.acceleration).compute_constraint_params(
         geometry.path, grid
     )
     stock = toppra.constraint.JointAccelerationConstraint(

@@ -51,8 +51,8 @@ Both are needed: on smooth synthetic line motions the spline was 2 % faster than
 paper scene's line motions — which turn sharply where the tracking starts and settles at a
 target — the blend was 2–10 % faster and ≥ 25× closer to the polyline.
 
-TOPP-RA set-up (toppra 0.6.10; :mod:`swarmplan.planner.toppra_paths`)
--------------------------------------------------------------------
+TOPP-RA set-up (toppra 0.6.10; :mod:`swarmplan.planner.toppra_run`)
+-----------------------------------------------------------------
 ``TOPPRA([JointVelocityConstraint(v), OneSidedJointAcceleration(a)], path, gridpoints=...,
 solver_wrapper="seidel")`` (the only solver installed) and ``compute_parameterization(0, 0)``
 (rest at both ends), with the limits scaled by ``safety`` (default 0.995: 0.2 % of duration).
@@ -96,12 +96,11 @@ from swarmplan.planner.timing_law import (
 )
 from swarmplan.planner.toppra_paths import (
     Geometry,
-    ToppraError,
     blend_geometry,
     chord_samples,
     spline_geometry,
-    toppra_timing,
 )
+from swarmplan.planner.toppra_run import ToppraError, toppra_timing
 
 METHODS = ("auto", "toppra-spline", "toppra-blend", "polyline-rest", "trapezoid-waypoints")
 """Values of ``time_parametrize(method=...)``."""
