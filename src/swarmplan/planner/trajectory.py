@@ -8,7 +8,7 @@ motions into one trajectory with ``[plan] dwell`` seconds of rest at each target
 polyline the planner checked, exactly. A TOPP-RA path (spline or circular blend) does not, so it
 is accepted only after its own check, as strict as the motion's:
 
-* **Samples.** :meth:`~swarmplan.planner.timing.TimedMotion.path_samples` samples the smooth
+* **Samples.** :meth:`~swarmplan.planner.timed_motion.TimedMotion.path_samples` samples the smooth
   path so that between consecutive samples no joint is farther from the straight chord than
   ``err_j`` (linear interpolation is off by at most ``h² max|p''_j| / 8``, with exact bounds on
   ``p''`` per spline piece or blend arc), with ``Σ_j w_j err_j ≤ δ``: ``w_j`` the larger of the
@@ -51,7 +51,8 @@ from swarmplan.collision.ee_path import ee_path_check
 from swarmplan.collision.motion import motion_step
 from swarmplan.planner.result import Motion
 from swarmplan.planner.setup import PlanContext
-from swarmplan.planner.timing import JointLimits, TimedMotion, ToppraError, time_parametrize
+from swarmplan.planner.timed_motion import JointLimits, TimedMotion
+from swarmplan.planner.timing import ToppraError, time_parametrize
 
 CHORD_ALLOWANCE = 0.1
 """``δ``, the largest distance of the smooth path from its checked chords, as a fraction of the
