@@ -189,8 +189,14 @@ def main() -> None:
     robot = Robot.from_urdf(ROOT / "robots" / "table1_arm.urdf", ee_frame="tool")
     obstacles = load_obstacles(args.obstacles)
     log("warming up (numba compiles or loads its cache) ...")
-    warm = TourProblem.from_points(np.random.default_rng(0).random((30, 2)))
-    solve_maco(warm, MacoSettings.preset("tuned", iterations=2), seed=0)
+    # big enough for the tuned preset's compiled candidate-list path (candidates_min_n), so the
+    # timed runs measure the search, not numba's one-off compilation (printed apart)
+    tuned = MacoSettings.preset("tuned", iterations=2)
+    n_warm = max(60, tuned.candidates_min_n)
+    warm = TourProblem.from_points(np.random.default_rng(0).random((n_warm, 3)))
+    t_warm = time.perf_counter()
+    solve_maco(warm, tuned, seed=0)
+    log(f"warm-up {time.perf_counter() - t_warm:.2f} s (numba compiles once, then loads its cache)")
     runs = []
     for n in (int(s) for s in args.sizes.split(",")):
         for seed in (int(s) for s in args.seeds.split(",")):

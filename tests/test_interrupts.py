@@ -32,6 +32,20 @@ def dh_scene(tmp_path: Path) -> Path:
     return path
 
 
+def _default_sigint() -> None:
+    """In the child, before exec: SIGINT as on a terminal. A runner started in the background
+    of a non-interactive shell ignores SIGINT, and its children would inherit that."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+@pytest.fixture(autouse=True)
+def python_handles_sigint():
+    """In this process too: Python's own SIGINT handler for the length of each test."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
 def start(argv: list[str], cwd: Path) -> subprocess.Popen:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen(
@@ -41,6 +55,7 @@ def start(argv: list[str], cwd: Path) -> subprocess.Popen:
         text=True,
         cwd=cwd,
         env=env,
+        preexec_fn=_default_sigint,
     )
 
 
