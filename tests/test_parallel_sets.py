@@ -35,3 +35,30 @@ def test_workers_give_the_same_sets():
 
 def test_the_command_line_states_the_same_threshold():
     assert plan_command.PARALLEL_MIN_TARGETS == parallel.PARALLEL_MIN_TARGETS
+
+
+def _worker_filters() -> list:
+    import warnings
+
+    return [(f[0], f[2].__name__) for f in warnings.filters]
+
+
+def test_workers_take_the_parents_warning_policy():
+    # the command line shows no library warning: neither may its worker processes
+    import multiprocessing
+    import warnings
+    from concurrent.futures import ProcessPoolExecutor
+
+    scene = load_scene(SCENES / "paper.toml")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        filters = list(warnings.filters)
+    with ProcessPoolExecutor(
+        1,
+        mp_context=multiprocessing.get_context("spawn"),
+        initializer=parallel._start_worker,
+        initargs=(scene, scene_distance_matrix(scene), 0, filters),
+    ) as pool:
+        in_worker = pool.submit(_worker_filters).result()
+    assert in_worker[0] == ("ignore", "Warning")  # first match wins: every warning is ignored
+    assert in_worker == [(f[0], f[2].__name__) for f in filters]

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
@@ -30,9 +31,10 @@ PARALLEL_MIN_TARGETS = 24
 _WORKER_CTX: PlanContext | None = None
 
 
-def _start_worker(scene: Scene, matrix: DistanceMatrix, seed: int) -> None:
+def _start_worker(scene: Scene, matrix: DistanceMatrix, seed: int, filters: list) -> None:
     global _WORKER_CTX
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
+    warnings.filters[:] = filters  # the parent's warning policy (the CLI shows none)
     checker = arm_checker(scene, n_threads=1)
     _WORKER_CTX = PlanContext(scene, checker, clearance_function(checker), matrix, seed)
 
@@ -73,7 +75,7 @@ def configuration_sets(
         min(workers, total),
         mp_context=spawn,
         initializer=_start_worker,
-        initargs=(ctx.scene, ctx.matrix, ctx.seed),
+        initargs=(ctx.scene, ctx.matrix, ctx.seed, list(warnings.filters)),
     ) as pool:
         try:
             futures = {pool.submit(_worker_set, i): i for i in indices}
