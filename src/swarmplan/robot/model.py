@@ -1,10 +1,10 @@
 """`Robot`: a Pinocchio model of a serial arm, its geometry, its end-effector frame and FK.
 
 A robot loads from a URDF path, an example-robot-data name (``ur5``, ``panda``, ...) or a DH
-table file (see :mod:`swarmplan.robot.dh`). Joints held fixed (``locked``) and every joint that
-does not move the end-effector frame (Panda's fingers, say) are removed with Pinocchio's
-reduced-model builder, so solvers see only the joints that move the arm. The caller's models are
-never mutated.
+table file (see :mod:`swarmplan.robot.dh`); :mod:`swarmplan.robot.sources` reads the models.
+Joints held fixed (``locked``) and every joint that does not move the end-effector frame (Panda's
+fingers, say) are removed with Pinocchio's reduced-model builder, so solvers see only the joints
+that move the arm. The caller's models are never mutated.
 
 Joint vectors ``q`` hold one value per moving joint: radians for revolute joints, metres for
 prismatic ones. Positions are metres in the robot's base (world) frame.
@@ -20,14 +20,8 @@ import pinocchio as pin
 
 from swarmplan.errors import FrameError, RobotError
 from swarmplan.robot.chain import REVOLUTE, ChainArrays, SerialChain, joint_kind_and_axis
-from swarmplan.robot.urdf_check import (
-    UrdfFacts,
-    captured_stderr,
-    check_mimic,
-    inspect_text,
-    inspect_urdf,
-    urdfdom_message,
-)
+from swarmplan.robot.sources import ModelSource, read_dh, read_example_robot_data, read_urdf
+from swarmplan.robot.urdf_check import UrdfFacts, check_mimic
 
 
 def joint_unit_factor(kind: str, metres_per_unit: float, to_si: bool = False) -> float:
@@ -177,6 +171,27 @@ class Robot:
         }
 
     @classmethod
+    def from_source(
+        cls,
+        source: ModelSource,
+        ee_frame: str | None = None,
+        locked: dict[str, float] | None = None,
+    ) -> Robot:
+        """A robot from models read by :mod:`swarmplan.robot.sources`."""
+        return cls(
+            source.model,
+            source.collision_model,
+            source.visual_model,
+            ee_frame or source.ee_frame,
+            locked,
+            name=source.name,
+            source=source.source,
+            srdf_path=source.srdf_path,
+            urdf_path=source.urdf_path,
+            urdf_facts=source.urdf_facts,
+        )
+
+    @classmethod
     def from_urdf(
         cls,
         path: str | Path,
@@ -185,88 +200,21 @@ class Robot:
         package_dirs: list[str] | None = None,
     ) -> Robot:
         """Load a robot from a URDF file (meshes resolved relative to it or ``package_dirs``)."""
-        path = Path(path)
-        if not path.is_file():
-            raise RobotError("URDF file not found", file=str(path))
-        facts = inspect_urdf(path)
-        dirs = [str(path.parent), *(package_dirs or [])]
-        try:
-            with captured_stderr() as printed:  # urdfdom prints its errors on fd 2
-                model = pin.buildModelFromUrdf(str(path))
-                collision = pin.buildGeomFromUrdf(
-                    model, str(path), pin.COLLISION, package_dirs=dirs
-                )
-                visual = pin.buildGeomFromUrdf(model, str(path), pin.VISUAL, package_dirs=dirs)
-        except (RuntimeError, ValueError) as exc:
-            detail = urdfdom_message(printed)
-            reason = detail or str(exc)
-            raise RobotError(f"Pinocchio cannot load this URDF: {reason}", file=str(path)) from None
-        return cls(
-            model,
-            collision,
-            visual,
-            ee_frame,
-            locked,
-            name=model.name,
-            source=str(path),
-            urdf_path=str(path),
-            urdf_facts=facts,
-        )
+        return cls.from_source(read_urdf(path, package_dirs), ee_frame, locked)
 
     @classmethod
     def from_example_robot_data(
         cls, name: str, ee_frame: str | None = None, locked: dict[str, float] | None = None
     ) -> Robot:
         """Load a stock robot from example-robot-data (e.g. ``ur5``, ``panda``)."""
-        import example_robot_data as erd
-        from example_robot_data.robots_loader import ROBOTS
-
-        if name not in ROBOTS:
-            close = difflib.get_close_matches(name, list(ROBOTS), n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise RobotError(f"unknown example-robot-data robot {name!r}{hint}", choices=ROBOTS)
-        loader = ROBOTS[name]()
-        with captured_stderr():
-            wrapper = erd.load(name)
-        urdf_path = getattr(loader, "df_path", None)
-        facts = None
-        if urdf_path and Path(urdf_path).is_file():
-            facts = inspect_text(Path(urdf_path).read_bytes(), urdf_path)
-        return cls(
-            wrapper.model,
-            wrapper.collision_model,
-            wrapper.visual_model,
-            ee_frame,
-            locked,
-            name=name,
-            source=name,
-            srdf_path=getattr(loader, "srdf_path", None),
-            urdf_path=urdf_path,
-            urdf_facts=facts,
-        )
+        return cls.from_source(read_example_robot_data(name), ee_frame, locked)
 
     @classmethod
     def from_dh(
         cls, path: str | Path, ee_frame: str | None = None, locked: dict[str, float] | None = None
     ) -> Robot:
         """Build a robot from a DH table file through its generated URDF (in memory)."""
-        from swarmplan.robot.dh import load_dh_table, urdf_string
-
-        table = load_dh_table(path)
-        xml = urdf_string(table)
-        with captured_stderr():
-            model = pin.buildModelFromXML(xml)
-            collision = pin.buildGeomFromUrdfString(model, xml, pin.COLLISION)
-            visual = pin.buildGeomFromUrdfString(model, xml, pin.VISUAL)
-        return cls(
-            model,
-            collision,
-            visual,
-            ee_frame or table.ee_frame,
-            locked,
-            name=table.name,
-            source=str(path),
-        )
+        return cls.from_source(read_dh(path), ee_frame, locked)
 
     @classmethod
     def load(
