@@ -1,0 +1,23 @@
+"""Random UR5 and Panda cells (``independent.random_cells``: a table, a post and a block at
+random places, 10 targets a whole-arm configuration reaches 2 cm clear): every one plans
+complete and passes the independent checks of the plan and of its timed trajectory."""
+
+from __future__ import annotations
+
+import pytest
+from independent.check_trajectory import check_trajectory
+from independent.random_cells import generate_cell
+from test_random_scenes import plan_and_check
+
+CELLS = [("ur5", seed) for seed in range(1, 4)] + [("panda", seed) for seed in range(1, 4)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("arm", "seed"), CELLS)
+def test_random_cell_plans_complete_and_passes_the_independent_checks(tmp_path, arm, seed):
+    scene = generate_cell(arm, seed, tmp_path)
+    run = plan_and_check(scene, tmp_path / "plan", seed=seed)
+    assert run.code == 0, run.stderr
+    assert run.report is not None and run.report.ok, run.report.summary()
+    trajectory = check_trajectory(tmp_path / "plan" / "plan.json")
+    assert trajectory.ok, trajectory.failures[:3]
