@@ -192,8 +192,7 @@ def main() -> None:
     # big enough for the tuned preset's compiled candidate-list path (candidates_min_n), so the
     # timed runs measure the search, not numba's one-off compilation (printed apart)
     tuned = MacoSettings.preset("tuned", iterations=2)
-    n_warm = max(60, tuned.candidates_min_n)
-    warm = TourProblem.from_points(np.random.default_rng(0).random((n_warm, 3)))
+    warm = TourProblem.from_points(np.random.default_rng(0).random((tuned.candidates_min_n, 3)))
     t_warm = time.perf_counter()
     solve_maco(warm, tuned, seed=0)
     log(f"warm-up {time.perf_counter() - t_warm:.2f} s (numba compiles once, then loads its cache)")

@@ -63,16 +63,21 @@ def world() -> ArmWorld:
     return ArmWorld(kin, spec.obstacles)
 
 
+def _min_distance(world: ArmWorld, Q: np.ndarray) -> float:
+    """Independent: the smallest link–obstacle distance over configurations Q, in chunks [m]."""
+    return min(world.check(Q[i : i + 500], 0.0).min_distance for i in range(0, len(Q), 500))
+
+
 def min_clearance_of_polyline(world: ArmWorld, waypoints: np.ndarray, n: int = 4000) -> float:
     """Independent: the smallest link–obstacle distance along a joint-space polyline [m]."""
-    Q = np.concatenate([np.linspace(a, b, n) for a, b in itertools.pairwise(waypoints)])
-    return min(world.check(Q[i : i + 500], 0.0).min_distance for i in range(0, len(Q), 500))
+    return _min_distance(
+        world, np.concatenate([np.linspace(a, b, n) for a, b in itertools.pairwise(waypoints)])
+    )
 
 
 def min_clearance(world: ArmWorld, timed, n: int = 4001) -> float:
     """Independent: the smallest link–obstacle distance along a timed path, n samples [m]."""
-    Q = timed.sample(np.linspace(0.0, timed.duration_s, n))[0]
-    return min(world.check(Q[i : i + 500], 0.0).min_distance for i in range(0, n, 500))
+    return _min_distance(world, timed.sample(np.linspace(0.0, timed.duration_s, n))[0])
 
 
 def test_a_blend_that_cuts_into_a_cylinder_is_rejected(world):

@@ -112,28 +112,21 @@ def generate_cell(arm: str, seed: int, out_dir: Path, n_targets: int = 10) -> Pa
         start = np.deg2rad(spec["start_deg"])[None]
         if world.configs_clear(start, CLEAR_M)[0]:
             break
-    (xr, yr, zr) = TARGET_BOX
+    box_low, box_high = np.array(TARGET_BOX).T
     found: list[tuple[np.ndarray, np.ndarray]] = []
     while len(found) < n_targets:
         Q = rng.uniform(kin.lower, kin.upper, (256, len(kin.moving)))
-        X = kin.frame_position(Q, scene.ee_frame)
-        inside = (
-            (xr[0] < X[:, 0])
-            & (X[:, 0] < xr[1])
-            & (yr[0] < X[:, 1])
-            & (X[:, 1] < yr[1])
-            & (zr[0] < X[:, 2])
-            & (X[:, 2] < zr[1])
-        )
-        inside &= _clearance_to_obstacles(X, scene.obstacles) > TARGET_GAP_M
+        points = kin.frame_position(Q, scene.ee_frame)
+        inside = np.all((points > box_low) & (points < box_high), axis=1)
+        inside &= _clearance_to_obstacles(points, scene.obstacles) > TARGET_GAP_M
         idx = np.flatnonzero(inside)
         if len(idx) == 0:
             continue
         clear = world.configs_clear(Q[idx], CLEAR_M)
         for k in idx[clear]:
-            far = all(np.linalg.norm(X[k] - x) >= TARGET_SPACING_M for x, _ in found)
+            far = all(np.linalg.norm(points[k] - x) >= TARGET_SPACING_M for x, _ in found)
             if far and len(found) < n_targets:
-                found.append((X[k], Q[k]))
+                found.append((points[k], Q[k]))
     rows = []
     for x, q in found:
         q_deg = ", ".join(f"{v:.3f}" for v in np.rad2deg(q))
