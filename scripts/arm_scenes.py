@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.collision import ArmChecker
-from swarmplan.planner.setup import build_obstacles
+from swarmplan.planner.world import build_obstacles
 from swarmplan.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -33,7 +33,7 @@ import numpy as np
 
 from swarmplan.collision import ArmChecker
 from swarmplan.collision.segments import segment_distances
-from swarmplan.planner.setup import build_obstacles
+from swarmplan.planner.world import build_obstacles
 from swarmplan.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]

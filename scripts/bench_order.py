@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.tour import MacoSettings, TourProblem, solve_exact, solve_maco, solve_two_opt
 

@@ -43,7 +43,7 @@ from arm_scenes import write_scene
 
 from swarmplan.collision import distance_matrix_from, segment_distances
 from swarmplan.collision.obstacles import CoalObstacle
-from swarmplan.planner.setup import build_obstacles
+from swarmplan.planner.world import build_obstacles
 from swarmplan.robot import Robot
 from swarmplan.scene import load_scene
 from swarmplan.tour import MacoSettings, TourProblem, solve_lkh, solve_maco

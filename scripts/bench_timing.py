@@ -18,7 +18,7 @@ polyline, the compute time of the parametrisation itself, and the worst sampled
 ``max(|q̇|/vmax, |q̈|/amax)`` at 250 Hz and 1 kHz.
 
 Run: ``python scripts/bench_timing.py [--motions 20] [--seed 0] [--step-deg 0.5]
-[--plan DIR/plan.json]`` (the numbers quoted in ``swarmplan.planner.timing`` come from it).
+[--plan DIR/plan.json]`` (the numbers quoted in ``swarmplan.planner.timing.methods`` come from it).
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ from collections.abc import Callable
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from swarmplan.planner.timing import (
+from swarmplan.planner.timing.methods import (
     JointLimits,
     TimedMotion,
     sample_uniform,

@@ -4,10 +4,10 @@
 
 Plans each scene once (the paper scene with ``--link-margin-paper``, 1 mm by default: at 5 mm it
 has no complete plan) and times its motions three ways, in the same run, under the same limits
-(:func:`swarmplan.planner.setup.joint_limits`) and with the same dwells:
+(:func:`swarmplan.planner.world.joint_limits`) and with the same dwells:
 
 * **TOPP-RA**: the plan's own trajectory (``[plan] timing = "auto"``; every smooth path
-  re-checked with the arm, see :mod:`swarmplan.planner.trajectory`);
+  re-checked with the arm, see :mod:`swarmplan.planner.timing.trajectory`);
 * **waypoint trapezoids**: every waypoint-to-waypoint line of every motion a synchronised
   trapezoid, stopping at each waypoint (what executing the checked polylines naively costs);
 * **direct lines where clear**: each motion whose straight joint-space line from its first to its
@@ -29,8 +29,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from swarmplan.planner import plan
-from swarmplan.planner.setup import arm_checker, joint_limits
-from swarmplan.planner.timing import trapezoid_direct, trapezoid_waypoints
+from swarmplan.planner.timing.methods import trapezoid_direct, trapezoid_waypoints
+from swarmplan.planner.world import arm_checker, joint_limits
 from swarmplan.scene import load_scene
 
 ROOT = Path(__file__).resolve().parents[1]

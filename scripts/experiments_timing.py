@@ -1,4 +1,4 @@
-"""Experiments behind the decisions recorded in swarmplan.planner.timing (toppra 0.6.10).
+"""Experiments behind the decisions recorded in swarmplan.planner.timing.methods (toppra 0.6.10).
 
 Run: ``python scripts/experiments_timing.py [NAME ...]`` with NAME among
 ``bc parametrizer autogrid junction safety gridsize densify tiny noise`` (default: all).
@@ -16,7 +16,9 @@ import toppra.algorithm
 import toppra.constraint
 from bench_timing import LIMITS, dense_motion, sparse_motion
 
-from swarmplan.planner import timing, timing_law, toppra_paths, toppra_run
+from swarmplan.planner.timing import law as timing_law
+from swarmplan.planner.timing import methods as timing
+from swarmplan.planner.timing import toppra_paths, toppra_run
 
 
 def _worst(qd: np.ndarray, qdd: np.ndarray) -> str:

@@ -11,7 +11,7 @@ import pytest
 from paper_data import TABLE2_DEG
 
 from swarmplan.collision import ArmChecker, lever_arms, motion_samples, motion_step
-from swarmplan.planner.setup import arm_checker, build_obstacles
+from swarmplan.planner.world import arm_checker, build_obstacles
 from swarmplan.scene import Box, Cylinder
 
 A = Cylinder("cylinder A", np.array([0.15, 0.21]), 0.02, 0.0, 0.25)

@@ -17,7 +17,7 @@ from scipy.optimize import minimize
 
 from swarmplan.collision import ArmChecker
 from swarmplan.collision.arm import PARALLEL_MIN_BATCH, convex_hull
-from swarmplan.planner.setup import arm_checker, build_obstacles
+from swarmplan.planner.world import arm_checker, build_obstacles
 from swarmplan.robot import Robot
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere, load_scene
 

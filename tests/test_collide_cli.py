@@ -15,7 +15,7 @@ from conftest import ROBOTS, SCENES
 from test_segments import PAPER_BLOCKED
 
 from swarmplan.cli import main
-from swarmplan.planner.setup import scene_distance_matrix
+from swarmplan.planner.world import scene_distance_matrix
 from swarmplan.scene import load_scene
 
 DATA = Path(__file__).parent / "data" / "collision"

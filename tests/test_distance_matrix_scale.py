@@ -15,7 +15,7 @@ from swarmplan.collision.broad_phase import (
     segment_segment_lower,
 )
 from swarmplan.collision.segments import segment_obstacle_distances
-from swarmplan.planner.setup import build_obstacles
+from swarmplan.planner.world import build_obstacles
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
 
 DATA = Path(__file__).parent / "data" / "collision"

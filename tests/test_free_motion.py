@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from ompl import util as ou
 
-from swarmplan.planner.free_motion import FreeMotionSettings, FreePath, plan_free_motion
+from swarmplan.planner.motions.free_motion import FreeMotionSettings, FreePath, plan_free_motion
 
 HERE = Path(__file__).resolve().parent
 URDF = HERE.parent / "robots" / "table1_arm.urdf"

@@ -231,7 +231,7 @@ def one_target_plan(tmp_path_factory):
 
 
 def test_item7_failed_write_keeps_the_earlier_plan(tmp_path, one_target_plan, monkeypatch):
-    import swarmplan.planner.report as report
+    import swarmplan.planner.report.plan_json as report
 
     out = tmp_path / "out"
     report.write_plan(one_target_plan, out)
@@ -389,7 +389,7 @@ def test_item12_broken_study_json_is_one_line(tmp_path, capsys, config):
     ],
 )
 def test_item13_view_malformed_plan(tmp_path, capsys, one_target_plan, change, fragment):
-    from swarmplan.planner.report import write_plan
+    from swarmplan.planner.report.plan_json import write_plan
 
     paths = write_plan(one_target_plan, tmp_path / "p")
     doc = strict_loads(paths["plan"].read_text())
@@ -562,7 +562,7 @@ class _Check:
     ],
 )
 def test_item17_advice_depends_on_the_sign(paper_scene, distance, wanted, unwanted):
-    from swarmplan.planner.problems import _not_clear
+    from swarmplan.planner.report.problems import _not_clear
 
     text = _not_clear(paper_scene, _Check(distance), 0.005, clearest=True)
     assert wanted in text and unwanted not in text
@@ -597,7 +597,7 @@ def test_item20_help_texts(capsys):
 def test_item20_lengths_keep_micrometres_in_every_unit(paper_scene):
     from dataclasses import replace
 
-    from swarmplan.planner.report import length_text
+    from swarmplan.planner.report.plan_json import length_text
 
     metres = replace(paper_scene, units="m", scale=1.0)
     assert length_text(metres, 0.0099) == "0.009900"  # not "0.01" beside a 0.01 m margin

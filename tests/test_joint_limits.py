@@ -19,7 +19,7 @@ from toml_writer import dumps
 
 from swarmplan.cli import main
 from swarmplan.errors import RobotError, SceneError
-from swarmplan.planner.setup import DEFAULT_ACCELERATION_PER_VELOCITY, joint_limits
+from swarmplan.planner.world import DEFAULT_ACCELERATION_PER_VELOCITY, joint_limits
 from swarmplan.robot import Robot
 from swarmplan.robot.dh import load_dh_table
 from swarmplan.scene import load_scene

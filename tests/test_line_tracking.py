@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import ROBOTS
 
-from swarmplan.planner.line_tracking import track_line
+from swarmplan.planner.motions.line_tracking import track_line
 from swarmplan.robot import Robot
 
 

@@ -15,9 +15,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from swarmplan.planner.motions import checked_motion
-from swarmplan.planner.problems import motion_problem
-from swarmplan.planner.setup import (
+from swarmplan.planner.motions.assemble import checked_motion
+from swarmplan.planner.report.problems import motion_problem
+from swarmplan.planner.world import (
     PlanContext,
     arm_checker,
     clearance_function,

@@ -11,7 +11,7 @@ import pytest
 from swarmplan.collision import segment_clear
 from swarmplan.errors import SceneError
 from swarmplan.geometry import rotation_from_rpy
-from swarmplan.planner.setup import build_obstacles
+from swarmplan.planner.world import build_obstacles
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
 from swarmplan.scene.shapes import obstacle_transform
 

@@ -6,8 +6,8 @@ import numpy as np
 from conftest import SCENES
 
 from swarmplan.commands import plan as plan_command
-from swarmplan.planner import parallel
-from swarmplan.planner.setup import (
+from swarmplan.planner.configurations import parallel
+from swarmplan.planner.world import (
     PlanContext,
     arm_checker,
     clearance_function,

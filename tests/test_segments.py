@@ -10,7 +10,7 @@ from scipy.optimize import minimize_scalar
 
 from swarmplan.collision import CONTACT_TOLERANCE, segment_clear
 from swarmplan.geometry import rotation_from_rpy
-from swarmplan.planner.setup import build_obstacles, scene_distance_matrix
+from swarmplan.planner.world import build_obstacles, scene_distance_matrix
 from swarmplan.scene import Box, Cylinder, Sphere
 
 TOL = 1e-9  # the acceptance: analytic cases to 1e-9 m

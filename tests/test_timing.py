@@ -1,4 +1,4 @@
-"""Tests of the time parametrisation (swarmplan.planner.timing and its path modules)."""
+"""Tests of the time parametrisation (swarmplan.planner.timing.methods and its path modules)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,9 @@ import pytest
 import toppra
 from scipy.interpolate import CubicSpline
 
-from swarmplan.planner import timing_law, toppra_paths, toppra_run
-from swarmplan.planner.timing import (
+from swarmplan.planner.timing import law as timing_law
+from swarmplan.planner.timing import toppra_paths, toppra_run
+from swarmplan.planner.timing.methods import (
     JointLimits,
     TimedMotion,
     ToppraError,

@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from swarmplan.errors import InfeasibleError, InputError
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.tour import MAX_EXACT_NODES, TourProblem, solve_exact, solve_two_opt
 
 PAPER_OPTIMUM_MM = 1931.7726  # proven by Held–Karp; the paper's own best is 2122.6391 mm

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from swarmplan.errors import InfeasibleError, InputError
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.tour import TourProblem, solve_exact
 from swarmplan.tour.lkh import (
     BLOCKED_WEIGHT,

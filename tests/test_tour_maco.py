@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from swarmplan.errors import InfeasibleError, InputError
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.tour import MacoSettings, TourProblem, solve_exact, solve_maco
 from swarmplan.tour.dense_colony import _construct
 from swarmplan.tour.maco import _exchange

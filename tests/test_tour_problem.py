@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from swarmplan.errors import InfeasibleError, InputError
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.tour import TourProblem
 
 PAPER_TOUR_MM = 2122.6391  # the paper's 3-group MACO tour = Table 3's order, closed

@@ -10,7 +10,7 @@ import pytest
 from conftest import SCENES
 
 from swarmplan.errors import InfeasibleError
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.tour import (
     MacoSettings,

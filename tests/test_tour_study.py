@@ -10,7 +10,7 @@ import pytest
 from conftest import SCENES
 
 from swarmplan.cli import main
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.study import (
     RunRecord,
     run_one,

@@ -17,16 +17,16 @@ from independent.robots import load_robot
 from independent.scene_file import read_scene
 from independent.world import ArmWorld
 
-from swarmplan.planner.motions import checked_motion
-from swarmplan.planner.setup import (
+from swarmplan.planner.motions.assemble import checked_motion
+from swarmplan.planner.timing.methods import time_parametrize
+from swarmplan.planner.timing.trajectory import chord_allowance, time_plan
+from swarmplan.planner.world import (
     PlanContext,
     arm_checker,
     clearance_function,
     joint_limits,
     scene_distance_matrix,
 )
-from swarmplan.planner.timing import time_parametrize
-from swarmplan.planner.trajectory import chord_allowance, time_plan
 from swarmplan.scene import load_scene
 
 DEG = np.pi / 180

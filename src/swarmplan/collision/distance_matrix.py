@@ -5,7 +5,7 @@ makes that edge's length infinite. Here "meets" means: comes within the scene's
 ``[collision] margin`` (0 by default; see :mod:`swarmplan.collision.segments` for the exact rule).
 A target that is itself inside an obstacle or within ``margin`` of one is bad input: every edge
 to it would be blocked, so :func:`check_targets` raises :class:`TargetObstacleError` naming the
-target and the obstacle (:func:`swarmplan.planner.setup.scene_distance_matrix` calls it first).
+target and the obstacle (:func:`swarmplan.planner.world.scene_distance_matrix` calls it first).
 
 Scale: a broad phase (:mod:`swarmplan.collision.broad_phase`) rules most (segment, obstacle)
 pairs out with vectorised lower bounds, and only the rest go to coal, in one batched loop

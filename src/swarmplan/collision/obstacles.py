@@ -2,7 +2,7 @@
 
 Every checker (segments, distance matrix, whole arm) takes :class:`CoalObstacle` objects, built
 from primitives by :func:`cylinder_obstacle`, :func:`box_obstacle`, :func:`sphere_obstacle` and
-:func:`mesh_obstacle` (:func:`swarmplan.planner.setup.build_obstacles` builds a scene's). Poses are
+:func:`mesh_obstacle` (:func:`swarmplan.planner.world.build_obstacles` builds a scene's). Poses are
 4x4 world transforms of the geometry's own frame [m]:
 
 - a ``coal.Cylinder`` is centred on its origin along its local z, so a cylinder standing on the

@@ -71,7 +71,7 @@ def locked_display(scene: Scene) -> dict[str, float]:
 
 def summary(scene: Scene) -> dict:
     """The scene summary as a JSON-ready dict (lengths in the scene's unit, angles in deg)."""
-    from swarmplan.planner.setup import joint_limits
+    from swarmplan.planner.world import joint_limits
 
     robot = scene.robot
     lower = scene.joint_values_to_display(robot.lower)

@@ -19,8 +19,8 @@ import numpy as np
 from swarmplan.collision import ArmChecker, check_targets, distance_matrix_from
 from swarmplan.commands.common import print_json
 from swarmplan.ik.tables import format_table
-from swarmplan.planner.report import LENGTH_DECIMALS
-from swarmplan.planner.setup import scene_obstacles
+from swarmplan.planner.report.plan_json import LENGTH_DECIMALS
+from swarmplan.planner.world import scene_obstacles
 from swarmplan.scene import Scene, load_scene
 
 

@@ -95,7 +95,7 @@ def tour_order(scene: Scene) -> list[int]:
     reported direction; each target is visited once (the return to the first is not re-solved).
     """
     from swarmplan.planner.ordering import run_order
-    from swarmplan.planner.setup import tour_problem
+    from swarmplan.planner.world import tour_problem
 
     result = run_order(tour_problem(scene), scene.order)
     order = [int(i) for i in result.order]

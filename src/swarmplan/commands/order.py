@@ -11,7 +11,7 @@ from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError
 from swarmplan.ik.tables import format_table
 from swarmplan.planner.ordering import run_order
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.scene.limits import check_size, order_limits
 from swarmplan.scene.solver_sections import ORDER_SOLVERS

@@ -25,7 +25,8 @@ from swarmplan.errors import InfeasibleError, InputError
 from swarmplan.scene.limits import STUDY_WORKERS
 
 PARALLEL_MIN_TARGETS = 24
-"""Keep equal to :data:`swarmplan.planner.parallel.PARALLEL_MIN_TARGETS` (a test checks)."""
+"""Keep equal to :data:`swarmplan.planner.configurations.parallel.PARALLEL_MIN_TARGETS` (a test
+checks)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -88,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     """Plan, write, report, show."""
     from swarmplan.planner import plan as make_plan
     from swarmplan.planner import write_plan
-    from swarmplan.planner.report import summary
+    from swarmplan.planner.report.plan_json import summary
     from swarmplan.scene import load_scene
 
     if args.no_wait and not (args.viz or args.viz_live):
@@ -108,8 +109,8 @@ def run(args: argparse.Namespace) -> int:
     if args.link_margin is not None:
         collision = replace(scene.collision, link_margin=args.link_margin * scene.scale)
         scene = replace(scene, collision=collision)
-    from swarmplan.planner.problems import start_problem
-    from swarmplan.planner.setup import arm_checker
+    from swarmplan.planner.report.problems import start_problem
+    from swarmplan.planner.world import arm_checker
 
     problem = start_problem(scene, arm_checker(scene))  # before the work, not blamed on a target
     if problem is not None:

@@ -23,7 +23,7 @@ from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError, Interrupted
 from swarmplan.ik.tables import format_table
 from swarmplan.io import files, strict_json
-from swarmplan.planner.setup import tour_problem
+from swarmplan.planner.world import tour_problem
 from swarmplan.scene import load_scene
 from swarmplan.scene.limits import STUDY_RUNS, STUDY_WORKERS, check_size, order_limits
 from swarmplan.study import (

@@ -9,12 +9,12 @@
     trajectory      motions → timed under the joint limits (TOPP-RA), re-checked as executed
     report          problems, terminal summary, plan.json, CSV tables, plots
 
-:func:`~swarmplan.planner.report.write_plan` writes a plan; the viewer shows one
+:func:`~swarmplan.planner.report.plan_json.write_plan` writes a plan; the viewer shows one
 (:meth:`swarmplan.viz.PlanReplay.from_plan`).
 """
 
 from swarmplan.planner.pipeline import plan
-from swarmplan.planner.report import plan_dict, write_plan
+from swarmplan.planner.report.plan_json import plan_dict, write_plan
 from swarmplan.planner.result import Motion, Plan, Progress
 
 __all__ = ["Motion", "Plan", "Progress", "plan", "plan_dict", "write_plan"]

@@ -16,7 +16,7 @@ import numpy as np
 
 from swarmplan.errors import InfeasibleError
 from swarmplan.ik import SequenceResult
-from swarmplan.planner.setup import PlanContext
+from swarmplan.planner.world import PlanContext
 from swarmplan.scene.solver_sections import OrderSettings
 from swarmplan.tour import (
     TourProblem,
@@ -197,6 +197,6 @@ def order_on_motions(ctx: PlanContext, judge: Callable[[int, int], float]) -> To
 
 def tour_problem_from(ctx: PlanContext, lengths: np.ndarray) -> TourProblem:
     """The scene's tour problem on other edge costs [m] (inf: blocked)."""
-    from swarmplan.planner.setup import tour_problem
+    from swarmplan.planner.world import tour_problem
 
     return tour_problem(ctx.scene, lengths)

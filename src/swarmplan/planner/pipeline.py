@@ -7,9 +7,9 @@ Decisions the paper leaves open (each switchable in the scene's ``[plan]`` / ``[
 
 * **Configurations.** Every target gets a set of distinct whole-arm-clear IK solutions covering
   the arm's branches (QPSO with the paper's cost from several anchors, plus self-motion
-  sampling; :mod:`~swarmplan.planner.configuration_sets`).
+  sampling; :mod:`~swarmplan.planner.configurations.sets`).
 * **Edges and order.** An edge is a *line* edge when some pair of the two sets is joined by a
-  checked line motion (a ladder search along the segment, :mod:`~swarmplan.planner.ladder`),
+  checked line motion (a ladder search along the segment, :mod:`~swarmplan.planner.motions.ladder`),
   else a *free* edge joined by an OMPL joint-space motion (or blocked, with
   ``[plan] motions = "line"``, the paper's strict rule). The tour is ordered on the end
   effector's path length — the segment's length for a line edge, the free motion's end-effector
@@ -24,20 +24,20 @@ Decisions the paper leaves open (each switchable in the scene's ``[plan]`` / ``[
   to the greedy choice.
 * **Motions.** A free motion from the start configuration to the first target (and back with
   ``[plan] return_to_start``); line, free and reconfigure motions between targets; every motion
-  checked as executed by its kind (:func:`~swarmplan.planner.motions.checked_motion`).
+  checked as executed by its kind (:func:`~swarmplan.planner.motions.assemble.checked_motion`).
 * A target with no clear configuration (or none at all) makes a complete plan impossible; the
   plan is then made by the single-configuration method (:mod:`~swarmplan.planner.single`), whose
   report names the target and how close it comes.
 
 Stages::
 
-    setup         scene → obstacles, arm checker, distance matrix   planner/setup.py
-    sets          each target → clear configurations                planner/configuration_sets.py
+    setup         scene → obstacles, arm checker, distance matrix   planner/world.py
+    sets          each target → clear configurations                planner/configurations/sets.py
     ordering      edges judged lazily → tour                        planner/ordering.py, edges.py
     selection     tour → one configuration per target               planner/selection.py
-    motions       selection → checked motions                       planner/motions.py
-    trajectory    motions → TOPP-RA timing, re-checked; cycle time  planner/trajectory.py
-    report        problems, summary, plan.json, CSV, plots          planner/report.py
+    motions       selection → checked motions                       planner/motions/assemble.py
+    trajectory    motions → TOPP-RA timing, re-checked; cycle time  planner/timing/trajectory.py
+    report        problems, summary, plan.json, CSV, plots          planner/report/plan_json.py
 """
 
 from __future__ import annotations
@@ -51,27 +51,27 @@ import numpy as np
 
 from swarmplan.errors import InfeasibleError
 from swarmplan.ik import IKProblem, IKResult, SequenceResult, SequenceStep
-from swarmplan.planner.configuration_sets import (
+from swarmplan.planner.configurations.chain import rescue, solve_in_order
+from swarmplan.planner.configurations.parallel import configuration_sets
+from swarmplan.planner.configurations.sets import (
     ConfigurationSet,
     least_movement_solutions,
 )
-from swarmplan.planner.configurations import rescue, solve_in_order
-from swarmplan.planner.edges import EdgeBook
-from swarmplan.planner.motions import assemble
+from swarmplan.planner.motions.assemble import assemble
+from swarmplan.planner.motions.edges import EdgeBook
 from swarmplan.planner.ordering import order_on_motions
-from swarmplan.planner.parallel import configuration_sets
-from swarmplan.planner.problems import find_problems
+from swarmplan.planner.report.problems import find_problems
 from swarmplan.planner.result import Plan, Progress
 from swarmplan.planner.selection import Selection, greedy, select
-from swarmplan.planner.setup import (
+from swarmplan.planner.single import plan_single
+from swarmplan.planner.timing.trajectory import time_plan
+from swarmplan.planner.world import (
     PlanContext,
     arm_checker,
     clearance_function,
     joint_limits,
     scene_distance_matrix,
 )
-from swarmplan.planner.single import plan_single
-from swarmplan.planner.trajectory import time_plan
 from swarmplan.scene import Scene
 from swarmplan.tour import TourProblem, TourResult, reference_length, solve_exact
 
@@ -87,7 +87,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers:
         seed: Seed of the stochastic stages (tour solver, IK, free motions).
         progress: Optional callback ``progress(stage, info)``.
         workers: Processes for the per-target work (configuration sets,
-            :mod:`~swarmplan.planner.parallel`); the plan is the same for any number.
+            :mod:`~swarmplan.planner.configurations.parallel`); the plan is the same for any number.
 
     Returns:
         The plan; :attr:`Plan.problems` says why it is not complete and clear, if it is not.

@@ -17,7 +17,7 @@ from swarmplan.scene import Scene
 from swarmplan.tour import TourResult
 
 if TYPE_CHECKING:
-    from swarmplan.planner.trajectory import Trajectory
+    from swarmplan.planner.timing.trajectory import Trajectory
 
 Progress = Callable[[str, dict], None]
 """``progress(stage, info)``: called as stages start and finish (and per target in IK)."""
@@ -104,7 +104,7 @@ class Plan:
         reference_length: LKH-3's tour on the same costs [m] where the exact solver cannot run
             (``None``: it can, or elkai is not installed, or LKH found no tour).
         trajectory: The motions timed under the joint limits, with the cycle time
-            (:mod:`~swarmplan.planner.trajectory`); ``None`` until that stage has run.
+            (:mod:`~swarmplan.planner.timing.trajectory`); ``None`` until that stage has run.
     """
 
     scene: Scene

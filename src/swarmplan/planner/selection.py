@@ -4,7 +4,7 @@ The layers of the search are, in order: the start configuration; for every targe
 its *arrival* and its *departure* configurations (both from its set); for a closed tour the
 first target again (arrival and departure, the departure fixed to the first visit's); and the
 start again with ``[plan] return_to_start``. Consecutive layers are joined by motions
-(:mod:`~swarmplan.planner.edges`):
+(:mod:`~swarmplan.planner.motions.edges`):
 
 * start → arrival, departure → start: a checked free motion;
 * arrival → departure at one target: staying (the same configuration, nothing to do) or a
@@ -37,8 +37,8 @@ from typing import Literal
 
 import numpy as np
 
-from swarmplan.planner.edges import EdgeBook, FreeMotion
-from swarmplan.planner.ladder import LineMotion
+from swarmplan.planner.motions.edges import EdgeBook, FreeMotion
+from swarmplan.planner.motions.ladder import LineMotion
 
 MAX_ROUNDS = 400
 """Most shortest-path searches for one fixed first configuration."""

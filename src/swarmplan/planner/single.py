@@ -1,8 +1,9 @@
 """The single-configuration method (``[plan] method = "single"``): the planner before sets.
 
 One least-movement IK configuration per target, solved in tour order
-(:mod:`~swarmplan.planner.configurations`), the end effector tracked along each straight segment
-between them (:func:`~swarmplan.planner.motions.track`), every motion checked as a line. An
+(:mod:`~swarmplan.planner.configurations.chain`), the end effector tracked along each straight
+segment
+between them (:func:`~swarmplan.planner.motions.assemble.track`), every motion checked as a line. An
 edge whose tracked line is not clear although both its configurations are is blocked and the
 targets are ordered again (``[plan] repair_tour``, :func:`~swarmplan.planner.ordering.
 screen_edges`). It judges an edge between one fixed pair of configurations, so it blocks edges
@@ -19,12 +20,12 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import InfeasibleError
-from swarmplan.planner.configurations import RescueCache, solve_targets
-from swarmplan.planner.motions import edge_motion_clear, plan_motions
+from swarmplan.planner.configurations.chain import RescueCache, solve_targets
+from swarmplan.planner.motions.assemble import edge_motion_clear, plan_motions
 from swarmplan.planner.ordering import edge_key, screen_edges, solve_order
-from swarmplan.planner.problems import find_problems
+from swarmplan.planner.report.problems import find_problems
 from swarmplan.planner.result import Plan
-from swarmplan.planner.setup import PlanContext
+from swarmplan.planner.world import PlanContext
 from swarmplan.tour import solve_exact
 
 SCREEN_SPACING = 5e-3

@@ -34,7 +34,7 @@ A DH file is TOML::
 
 A row without ``max_velocity`` gets the table's ``velocity`` (a top-level key in rad/s, default
 2.0, kept for older tables). The URDF's ``<limit velocity=…>`` is what the planner times motions
-with (:func:`swarmplan.planner.setup.joint_limits`).
+with (:func:`swarmplan.planner.world.joint_limits`).
 """
 
 from __future__ import annotations

@@ -286,7 +286,7 @@ class Robot:
 
         Pinocchio's ``model.velocityLimit`` (the ``<limit velocity=…>`` attributes): ``inf``
         where a joint has no ``<limit>`` element, ``0`` where the URDF writes 0. Such joints have
-        no usable limit; :func:`swarmplan.planner.setup.joint_limits` then asks the scene for one.
+        no usable limit; :func:`swarmplan.planner.world.joint_limits` then asks the scene for one.
         """
         return np.asarray(self.model.velocityLimit, dtype=float).copy()
 

@@ -2,7 +2,7 @@
 
 :func:`load_scene` reads a file once, validates it (one line naming the file and the field on
 any problem) and converts it to SI. Nothing below this package (``collision/``, ``tour/``,
-``ik/``) imports it; :mod:`swarmplan.planner.setup` turns a scene into their inputs.
+``ik/``) imports it; :mod:`swarmplan.planner.world` turns a scene into their inputs.
 """
 
 from swarmplan.scene.load import Scene, load_scene

@@ -57,7 +57,7 @@ class Scene:
         ik: ``[ik]``: the IK solver, its cost and parameters.
         plan: ``[plan]``: how the planner builds motions.
         joint_limits: ``[robot] max_velocity`` / ``max_acceleration`` (SI, ``None`` where not
-            given; resolved with the URDF's by :func:`swarmplan.planner.setup.joint_limits`).
+            given; resolved with the URDF's by :func:`swarmplan.planner.world.joint_limits`).
     """
 
     path: Path

@@ -84,7 +84,8 @@ class PlanSettings:
         dwell: Time the arm rests at each target [s] (once per target, at its first arrival;
             at most :data:`MAX_DWELL_S`).
         rate_hz: Sampling rate of ``trajectory.csv`` [Hz] (at most :data:`MAX_RATE_HZ`).
-        timing: How motions are time-parametrised (:mod:`swarmplan.planner.timing`): ``auto``
+        timing: How motions are time-parametrised (:mod:`swarmplan.planner.timing.methods`):
+        ``auto``
             (the fastest of a TOPP-RA spline, a TOPP-RA circular blend and stopping at every
             corner, each smooth path re-checked with the arm), or one of those alone.
         timing_deviation: Budget for a smooth timed path's joint-space distance from the

@@ -91,7 +91,7 @@ class JointLimitSettings:
     Attributes:
         velocity: Per moving joint [rad/s or m/s], or ``None`` (the URDF's limits apply).
         acceleration: Per moving joint [rad/s² or m/s²], or ``None`` (the documented default,
-            :data:`swarmplan.planner.setup.DEFAULT_ACCELERATION_PER_VELOCITY`).
+            :data:`swarmplan.planner.world.DEFAULT_ACCELERATION_PER_VELOCITY`).
     """
 
     velocity: tuple[float, ...] | None = None

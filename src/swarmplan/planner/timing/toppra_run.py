@@ -2,8 +2,9 @@
 
 :func:`toppra_timing` runs TOPP-RA (toppra 0.6.10, seidel solver) on explicit gridpoints
 (:func:`gridpoints`), checks the result inside every grid interval and refines the grid where a
-limit is exceeded. It runs on the paths of :mod:`swarmplan.planner.toppra_paths`; the docstring
-of :mod:`swarmplan.planner.timing` records why the set-up is what it is.
+limit is exceeded. It runs on the paths of :mod:`swarmplan.planner.timing.toppra_paths`; the
+docstring
+of :mod:`swarmplan.planner.timing.methods` records why the set-up is what it is.
 """
 
 from __future__ import annotations
@@ -13,8 +14,8 @@ import toppra
 import toppra.algorithm
 import toppra.constraint
 
-from swarmplan.planner.timing_law import PathTiming, subdivide
-from swarmplan.planner.toppra_paths import BlendPath, Geometry, Spline
+from swarmplan.planner.timing.law import PathTiming, subdivide
+from swarmplan.planner.timing.toppra_paths import BlendPath, Geometry, Spline
 
 ARC_STEP = 0.1
 """Largest turning [rad] of a blend arc between two gridpoints."""

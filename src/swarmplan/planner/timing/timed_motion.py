@@ -5,7 +5,7 @@ takes; :class:`TimedMotion` is what it returns: a rest-to-rest ``q(t)`` along th
 polyline (the exact methods) or along a smooth path near it (TOPP-RA), sampled by
 :meth:`~TimedMotion.sample`, re-checked through :meth:`~TimedMotion.path_samples`, and written
 at a fixed rate by :func:`sample_uniform`. How the methods build it and why:
-:mod:`swarmplan.planner.timing`.
+:mod:`swarmplan.planner.timing.methods`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swarmplan.planner.timing_law import PathTiming
-from swarmplan.planner.toppra_paths import Geometry, chord_samples
+from swarmplan.planner.timing.law import PathTiming
+from swarmplan.planner.timing.toppra_paths import Geometry, chord_samples
 
 
 @dataclass(frozen=True)
@@ -123,7 +123,8 @@ class TimedMotion:
         For the exact methods these are the polyline's corners (the chords *are* the path).
         For a TOPP-RA path: samples such that every configuration of the path is within
         ``err`` (per joint) of the matching point of a chord between consecutive samples, with
-        ``err @ weights ≤ allowance`` (:func:`~swarmplan.planner.toppra_paths.chord_samples`).
+        ``err @ weights ≤ allowance``
+        (:func:`~swarmplan.planner.timing.toppra_paths.chord_samples`).
 
         Args:
             weights: Per joint, how far a point of the arm moves per unit of joint motion

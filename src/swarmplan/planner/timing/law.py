@@ -1,6 +1,7 @@
 """Timing laws along joint-space paths, polyline helpers and closed-form trapezoids.
 
-The time-parametrisation stage (:mod:`swarmplan.planner.timing`) represents every timed motion
+The time-parametrisation stage (:mod:`swarmplan.planner.timing.methods`) represents every timed
+motion
 the same way: a geometric path ``p(s)`` parametrised by its joint-space length ``s`` [rad] and
 a timing law ``s(t)`` with constant path acceleration ``s̈`` on each time interval
 (:class:`PathTiming`). This is exactly toppra's ``ParametrizeConstAccel`` semantics, so the

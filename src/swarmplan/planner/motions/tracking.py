@@ -6,7 +6,8 @@ interpolation ``s + f_k (e − s)`` (``f_k = min(k / rungs, 1)``; the drift capp
 ``max_joint_step`` per joint), then a second step to ``p_k`` without drift. Jacobians are forward
 differences of :func:`~swarmplan.robot.kernels.fk_point` (step :data:`FD_STEP`). After the last
 rung, when no lane moved more than ``snap`` [rad] on a point, the remaining nodes repeat the last
-one. The numbers are the ladder's, lane by lane (:mod:`swarmplan.planner.ladder` explains the
+one. The numbers are the ladder's, lane by lane (:mod:`swarmplan.planner.motions.ladder` explains
+the
 graph); compiled, the loop over points and lanes costs a few microseconds per step, where numpy
 spends most of its time in per-call overhead on these small batches.
 """

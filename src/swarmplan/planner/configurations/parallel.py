@@ -1,6 +1,6 @@
 """Per-target work across processes: the configuration sets of many targets at once.
 
-Each target's set (:func:`~swarmplan.planner.configuration_sets.configuration_set`: QPSO from
+Each target's set (:func:`~swarmplan.planner.configurations.sets.configuration_set`: QPSO from
 several anchors, self-motion sampling, the clearance rescue) depends only on the scene, the seed
 and the target, so targets are shared out among worker processes and the sets are the same,
 bit for bit, whatever the number of workers.
@@ -21,8 +21,8 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from swarmplan.collision import DistanceMatrix
-from swarmplan.planner.configuration_sets import ConfigurationSet, configuration_set
-from swarmplan.planner.setup import PlanContext, arm_checker, clearance_function
+from swarmplan.planner.configurations.sets import ConfigurationSet, configuration_set
+from swarmplan.planner.world import PlanContext, arm_checker, clearance_function
 from swarmplan.scene import Scene
 
 PARALLEL_MIN_TARGETS = 24

@@ -28,7 +28,7 @@ from swarmplan.collision import (
 from swarmplan.errors import SceneError
 from swarmplan.ik import ClearanceFn
 from swarmplan.planner.result import Progress
-from swarmplan.planner.timed_motion import JointLimits
+from swarmplan.planner.timing.timed_motion import JointLimits
 from swarmplan.robot import Robot
 from swarmplan.scene import Box, Cylinder, Mesh, Obstacle, Scene, Sphere
 from swarmplan.scene.plan_section import PlanSettings

@@ -3,7 +3,7 @@
 :func:`rrt_connect` builds the OMPL objects (an ``ob.RealVectorStateSpace`` bounded by the joint
 limits, its ``SpaceInformation`` with the caller's state check, the problem and the planner), solves
 once and returns the waypoints; :func:`seed_for_solve` derives each solve's OMPL seed. The caller
-(:mod:`~swarmplan.planner.free_motion`) owns the checks, counters, budgets and repairs; its
+(:mod:`~swarmplan.planner.motions.free_motion`) owns the checks, counters, budgets and repairs; its
 docstring records why the space is a box and how the solves are made deterministic.
 
 Decisions (OMPL 2.0.1, nanobind bindings; see NOTES.md for the evidence):
@@ -35,7 +35,7 @@ from ompl import geometric as og
 from ompl import util as ou
 
 if TYPE_CHECKING:
-    from swarmplan.planner.free_motion import FreeMotionSettings
+    from swarmplan.planner.motions.free_settings import FreeMotionSettings
 
 _OMPL_LOCK = threading.RLock()
 _OMPL_SEED_MODULUS = 2_147_483_562  # seeds 1..2**31-2 (ranlux24_base reduces seeds mod 2147483563)

@@ -17,7 +17,7 @@ from swarmplan.planner.result import Motion
 from swarmplan.scene import Scene
 
 if TYPE_CHECKING:
-    from swarmplan.planner.setup import PlanContext
+    from swarmplan.planner.world import PlanContext
 
 
 def _unit(scene: Scene, value_m: float) -> str:

@@ -3,10 +3,11 @@
 An edge ``{i, j}`` is judged between the two targets' configuration sets:
 
 * **Line edge.** When some pair of configurations is joined by a checked line motion
-  (:class:`~swarmplan.planner.ladder.Ladder`), the edge is a line edge: its motions are line
+  (:class:`~swarmplan.planner.motions.ladder.Ladder`), the edge is a line edge: its motions are line
   motions only, and it costs the tour the segment's length (the end effector moves along it).
 * **Free edge.** Otherwise (and with ``[plan] motions = "any"``), a free joint-space motion
-  (:func:`~swarmplan.planner.free_motion.plan_free_motion`, RRT-Connect, checked with the whole
+  (:func:`~swarmplan.planner.motions.free_motion.plan_free_motion`, RRT-Connect, checked with the
+  whole
   arm) joins the closest pair of clear configurations that OMPL can join; the edge costs the
   tour that motion's end-effector path length. With ``motions = "line"`` (the paper's strict
   rule) such an edge is blocked.
@@ -26,10 +27,10 @@ import numpy as np
 
 from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.collision.ee_path import ee_path_length
-from swarmplan.planner.configuration_sets import ConfigurationSet
-from swarmplan.planner.free_motion import FreeMotionSettings, plan_free_motion
-from swarmplan.planner.ladder import Ladder, LadderSettings, LineMotion
-from swarmplan.planner.setup import PlanContext
+from swarmplan.planner.configurations.sets import ConfigurationSet
+from swarmplan.planner.motions.free_motion import FreeMotionSettings, plan_free_motion
+from swarmplan.planner.motions.ladder import Ladder, LadderSettings, LineMotion
+from swarmplan.planner.world import PlanContext
 
 FREE_PAIRS_TRIED = 3
 """Closest configuration pairs tried by OMPL before a free edge counts as impossible."""

@@ -1,6 +1,7 @@
 """Trajectory stage: every motion of a plan timed under the joint limits, checked as executed.
 
-:func:`time_plan` times each motion's checked polyline with :func:`~swarmplan.planner.timing.
+:func:`time_plan` times each motion's checked polyline with
+:func:`~swarmplan.planner.timing.methods.
 time_parametrize` (TOPP-RA; the arm starts and ends every motion at rest) and strings the
 motions into one trajectory with ``[plan] dwell`` seconds of rest at each target.
 
@@ -8,7 +9,8 @@ motions into one trajectory with ``[plan] dwell`` seconds of rest at each target
 polyline the planner checked, exactly. A TOPP-RA path (spline or circular blend) does not, so it
 is accepted only after its own check, as strict as the motion's:
 
-* **Samples.** :meth:`~swarmplan.planner.timed_motion.TimedMotion.path_samples` samples the smooth
+* **Samples.** :meth:`~swarmplan.planner.timing.timed_motion.TimedMotion.path_samples` samples the
+  smooth
   path so that between consecutive samples no joint is farther from the straight chord than
   ``err_j`` (linear interpolation is off by at most ``h² max|p''_j| / 8``, with exact bounds on
   ``p''`` per spline piece or blend arc), with ``Σ_j w_j err_j ≤ δ``: ``w_j`` the larger of the
@@ -50,9 +52,9 @@ from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.collision.ee_path import ee_path_check
 from swarmplan.collision.motion import motion_step
 from swarmplan.planner.result import Motion
-from swarmplan.planner.setup import PlanContext
-from swarmplan.planner.timed_motion import JointLimits, TimedMotion
-from swarmplan.planner.timing import ToppraError, time_parametrize
+from swarmplan.planner.timing.methods import ToppraError, time_parametrize
+from swarmplan.planner.timing.timed_motion import JointLimits, TimedMotion
+from swarmplan.planner.world import PlanContext
 
 CHORD_ALLOWANCE = 0.1
 """``δ``, the largest distance of the smooth path from its checked chords, as a fraction of the
@@ -113,7 +115,7 @@ class MotionTiming:
 
     @property
     def method(self) -> str:
-        """The timing method used (:mod:`swarmplan.planner.timing`)."""
+        """The timing method used (:mod:`swarmplan.planner.timing.methods`)."""
         return self.timed.method
 
     @property
@@ -382,7 +384,7 @@ def time_plan(ctx: PlanContext, motions: tuple[Motion, ...], limits: JointLimits
         ctx: The plan's context (``[plan] timing``, ``timing_deviation``, ``dwell``,
             ``rate_hz``; the checker and tolerance the smooth paths are checked against).
         motions: The plan's motions, in execution order.
-        limits: The joint limits (:func:`~swarmplan.planner.setup.joint_limits`).
+        limits: The joint limits (:func:`~swarmplan.planner.world.joint_limits`).
 
     Returns:
         The trajectory.

@@ -1,7 +1,7 @@
 """Geometric paths for TOPP-RA: a spline and a blend through a joint-space polyline.
 
 Two smooth paths through a joint-space polyline, both parametrised by joint-space length ``s``
-[rad] (see :mod:`swarmplan.planner.timing` for when each is used):
+[rad] (see :mod:`swarmplan.planner.timing.methods` for when each is used):
 
 * :class:`Spline` (:func:`spline_geometry`): toppra's natural cubic spline through the
   waypoints by chord length. It passes through every waypoint; its distance from the polyline
@@ -9,7 +9,7 @@ Two smooth paths through a joint-space polyline, both parametrised by joint-spac
 * :class:`BlendPath` (:func:`blend_geometry`): the polyline with every corner replaced by a
   tangent circular arc whose farthest point from the polyline is exactly ``max_deviation``.
 
-TOPP-RA itself runs in :mod:`swarmplan.planner.toppra_run`.
+TOPP-RA itself runs in :mod:`swarmplan.planner.timing.toppra_run`.
 :func:`chord_samples` samples a path so densely that the straight chords between samples stay
 within a given distance of the path in the workspace, which is what lets the planner re-check a
 smooth path with its straight-line motion checker.
@@ -23,7 +23,7 @@ import numpy as np
 import toppra
 from toppra.interpolator import AbstractGeometricPath
 
-from swarmplan.planner.timing_law import point_segment_distance, subdivide
+from swarmplan.planner.timing.law import point_segment_distance, subdivide
 
 DEVIATION_SAMPLES = 16
 """Samples per spline piece when measuring the spline's deviation from the polyline."""

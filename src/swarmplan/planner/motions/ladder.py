@@ -39,7 +39,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarmplan.collision.ee_path import ee_path_check
-from swarmplan.planner.tracking import track_lanes
+from swarmplan.planner.motions.tracking import track_lanes
 
 SNAP_RAD = 1e-6
 """A lane whose last node is this close to its end configuration (every joint) ends there."""

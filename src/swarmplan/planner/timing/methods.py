@@ -5,13 +5,13 @@ joint-space lines between consecutive waypoints, and the arm is at rest at both 
 turns a polyline into a trajectory ``q(t)`` with ``|q̇_j| ≤ vmax_j`` and ``|q̈_j| ≤ amax_j`` and
 reports how far the timed path leaves the polyline (``TimedMotion.max_deviation_rad``), so that
 the planner re-checks the executed path whenever it is not the polyline itself
-(:mod:`swarmplan.planner.trajectory`, with :meth:`TimedMotion.path_samples`).
+(:mod:`swarmplan.planner.timing.trajectory`, with :meth:`TimedMotion.path_samples`).
 
 Methods (``TimedMotion.method``)
 --------------------------------
 ``"toppra-spline"``
     TOPP-RA along a natural cubic spline through the waypoints (consecutive duplicates removed)
-    by chord length ``s`` [rad] (:func:`~swarmplan.planner.toppra_paths.spline_geometry`). It
+    by chord length ``s`` [rad] (:func:`~swarmplan.planner.timing.toppra_paths.spline_geometry`). It
     passes through every waypoint. Chord length keeps ``|p'(s)| ≈ 1``, which keeps TOPP-RA's
     numbers scaled (it solved paths down to 1e-8 rad; a [0, 1] parameter failed at 1e-4 rad).
     ``"natural"``, not ``"clamped"``: a clamped spline has ``p'(s) = 0`` at the ends, and
@@ -27,7 +27,7 @@ Methods (``TimedMotion.method``)
     TOPP-RA along the polyline with every corner replaced by a tangent circular arc (the path
     model of Kunz & Stilman's time-optimal path following) whose distance from the polyline is
     exactly ``max_deviation``, shrunk at short segments
-    (:func:`~swarmplan.planner.toppra_paths.blend_geometry`). The deviation is exact, not
+    (:func:`~swarmplan.planner.timing.toppra_paths.blend_geometry`). The deviation is exact, not
     sampled. Against stopping at every corner of sparse free motions: 1 % faster at 0.001 rad,
     4 % at 0.01 rad, 22 % at 0.1 rad. A corner that reverses the direction cannot be blended.
 
@@ -51,7 +51,7 @@ Both are needed: on smooth synthetic line motions the spline was 2 % faster than
 paper scene's line motions — which turn sharply where the tracking starts and settles at a
 target — the blend was 2–10 % faster and ≥ 25× closer to the polyline.
 
-TOPP-RA set-up (toppra 0.6.10; :mod:`swarmplan.planner.toppra_run`)
+TOPP-RA set-up (toppra 0.6.10; :mod:`swarmplan.planner.timing.toppra_run`)
 -----------------------------------------------------------------
 ``TOPPRA([JointVelocityConstraint(v), OneSidedJointAcceleration(a)], path, gridpoints=...,
 solver_wrapper="seidel")`` (the only solver installed) and ``compute_parameterization(0, 0)``
@@ -64,7 +64,7 @@ solver_wrapper="seidel")`` (the only solver installed) and ``compute_parameteriz
   every grid interval against the unscaled limits and failing intervals are refined
   (1.7 TOPP-RA runs per ``"auto"`` call over both candidates, measured on 20 motions).
 * The result is evaluated as ``q(t) = p(s(t))`` with constant ``s̈`` per grid interval
-  (:class:`~swarmplan.planner.timing_law.PathTiming`), so the timed path is the geometric path.
+  (:class:`~swarmplan.planner.timing.law.PathTiming`), so the timed path is the geometric path.
 
 Caveats: the deviation is a Euclidean joint-space distance (rad; prismatic joints in m), not a
 Cartesian one — a smooth path must be re-checked with the arm. Every profile is bang-bang (no
@@ -87,20 +87,20 @@ from dataclasses import replace
 
 import numpy as np
 
-from swarmplan.planner.timed_motion import JointLimits, TimedMotion, sample_uniform
-from swarmplan.planner.timing_law import (
+from swarmplan.planner.timing.law import (
     PathTiming,
     merge_collinear,
     remove_duplicates,
     rest_timing,
     stop_at_waypoints,
 )
-from swarmplan.planner.toppra_paths import (
+from swarmplan.planner.timing.timed_motion import JointLimits, TimedMotion, sample_uniform
+from swarmplan.planner.timing.toppra_paths import (
     Geometry,
     blend_geometry,
     spline_geometry,
 )
-from swarmplan.planner.toppra_run import ToppraError, toppra_timing
+from swarmplan.planner.timing.toppra_run import ToppraError, toppra_timing
 
 METHODS = ("auto", "toppra-spline", "toppra-blend", "polyline-rest", "trapezoid-waypoints")
 """Values of ``time_parametrize(method=...)``."""

@@ -37,8 +37,8 @@ import numpy as np
 
 from swarmplan.ik import IKProblem, QPSOSettings, solve_qpso
 from swarmplan.ik.refine import project_batch
-from swarmplan.planner.line_tracking import improve_clearance
-from swarmplan.planner.setup import PlanContext
+from swarmplan.planner.motions.line_tracking import improve_clearance
+from swarmplan.planner.world import PlanContext
 
 DISTINCT_RAD = 0.05
 """Two configurations of a set differ by at least this in some joint [rad] (≈ 2.9°)."""

@@ -7,7 +7,8 @@ Decisions (the paper leaves them open; switchable in ``[plan]``):
 * A closed tour runs in the direction with less total joint movement (``[plan] direction``):
   both directions are solved and compared.
 * A target whose least-movement configuration is not clear is moved along its self-motion to a
-  clear one (:func:`~swarmplan.planner.line_tracking.improve_clearance`), or solved again with
+  clear one (:func:`~swarmplan.planner.motions.line_tracking.improve_clearance`), or solved again
+  with
   the paper's larger swarm and the whole-arm clearance penalty (``[plan] rescue_seeds``); the
   clear solution with the least movement wins, otherwise the clearest one is kept and reported.
 """
@@ -19,8 +20,8 @@ from dataclasses import replace
 import numpy as np
 
 from swarmplan.ik import IKProblem, QPSOSettings, SequenceResult, solve_qpso, solve_sequence
-from swarmplan.planner.line_tracking import improve_clearance
-from swarmplan.planner.setup import PlanContext
+from swarmplan.planner.motions.line_tracking import improve_clearance
+from swarmplan.planner.world import PlanContext
 from swarmplan.tour import TourResult
 
 RescueCache = dict[int, list[np.ndarray]]

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.planner.result import Plan
-from swarmplan.planner.trajectory import MotionTiming, Trajectory
+from swarmplan.planner.timing.trajectory import MotionTiming, Trajectory
 
 CSV_NAME = "trajectory.csv"
 PLOT_NAME = "trajectory.png"

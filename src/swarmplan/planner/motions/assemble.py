@@ -21,10 +21,10 @@ import numpy as np
 from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.collision.ee_path import ee_path_check, ee_path_length
 from swarmplan.ik import SequenceResult
-from swarmplan.planner.line_tracking import track_line
+from swarmplan.planner.motions.line_tracking import track_line
 from swarmplan.planner.result import Motion, MotionKind
 from swarmplan.planner.selection import START, Selection
-from swarmplan.planner.setup import PlanContext
+from swarmplan.planner.world import PlanContext
 
 CLEARANCE_BUFFERS = (None, 0.02, 0.06)
 """Tracking attempts per leg (``single`` method): without the clearance push, then with it

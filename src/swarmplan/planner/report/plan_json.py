@@ -1,7 +1,8 @@
 """Report a plan: the terminal summary, plan.json, tables and convergence plots.
 
 The tables are shaped like the paper's Tables 2 and 3, the plots like its Figures 3 and 7. The
-plan's problems are found by :mod:`~swarmplan.planner.problems`; this module only writes them.
+plan's problems are found by :mod:`~swarmplan.planner.report.problems`; this module only writes
+them.
 
 Lengths are written in the scene's unit, joint values in degrees (prismatic joints in the scene's
 unit). The plan.json schema is documented in the README ("plan.json").
@@ -19,16 +20,16 @@ import numpy as np
 from swarmplan.ik.tables import format_table, table2_csv, table3_csv
 from swarmplan.io import strict_json
 from swarmplan.io.files import OutputSet
-from swarmplan.planner.result import Plan
-from swarmplan.planner.trajectory_report import CSV_NAME as TRAJECTORY_CSV
-from swarmplan.planner.trajectory_report import PLOT_NAME as TRAJECTORY_PLOT
-from swarmplan.planner.trajectory_report import (
+from swarmplan.planner.report.trajectory_report import CSV_NAME as TRAJECTORY_CSV
+from swarmplan.planner.report.trajectory_report import PLOT_NAME as TRAJECTORY_PLOT
+from swarmplan.planner.report.trajectory_report import (
     motion_fields,
     plot_trajectory,
     summary_lines,
     trajectory_csv,
     trajectory_fields,
 )
+from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene
 from swarmplan.tour.lkh import REFERENCE_MISSING
 
@@ -247,7 +248,8 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
     """Write plan.json, joints.csv, positions.csv, the two convergence PNGs and the trajectory.
 
     The trajectory (when the plan has one) is ``trajectory.csv`` and ``trajectory.png``
-    (:mod:`~swarmplan.planner.trajectory_report`). Every file is written to a temporary file in
+    (:mod:`~swarmplan.planner.report.trajectory_report`). Every file is written to a temporary file
+    in
     ``out_dir`` first; only when all of them are written are they renamed into place, plan.json
     last (:class:`~swarmplan.io.files.OutputSet`). A failure (disk full, a file-size limit, Ctrl-C)
     leaves the previous outputs as they were and names the file it was writing. plan.json is
