@@ -7,24 +7,21 @@ from conftest import SCENES
 
 from swarmplan.commands import plan as plan_command
 from swarmplan.planner.configurations import parallel
-from swarmplan.planner.world import (
-    PlanContext,
-    arm_checker,
-    clearance_function,
-    scene_distance_matrix,
-)
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.world import World, scene_distance_matrix
 from swarmplan.scene import load_scene
 
 
 def test_workers_give_the_same_sets():
     scene = load_scene(SCENES / "pillars24.toml")
-    checker = arm_checker(scene)
-    ctx = PlanContext(scene, checker, clearance_function(checker), scene_distance_matrix(scene), 3)
+    world, seeds = World.from_scene(scene), Seeds(run=3)
     n = len(scene.targets)
     assert n >= parallel.PARALLEL_MIN_TARGETS  # so the pool is really used
     steps = []
-    alone = parallel.configuration_sets(ctx, range(n), workers=1)
-    shared = parallel.configuration_sets(ctx, range(n), 2, lambda d, t: steps.append((d, t)))
+    alone = parallel.configuration_sets(world, scene, seeds, range(n), workers=1)
+    shared = parallel.configuration_sets(
+        world, scene, seeds, range(n), 2, lambda d, t: steps.append((d, t))
+    )
     assert list(shared) == list(range(n))
     assert steps == [(k, n) for k in range(1, n + 1)]
     for i in range(n):
@@ -57,7 +54,7 @@ def test_workers_take_the_parents_warning_policy():
         1,
         mp_context=multiprocessing.get_context("spawn"),
         initializer=parallel._start_worker,
-        initargs=(scene, scene_distance_matrix(scene), 0, filters),
+        initargs=(scene, scene_distance_matrix(scene), Seeds(), filters),
     ) as pool:
         in_worker = pool.submit(_worker_filters).result()
     assert in_worker[0] == ("ignore", "Warning")  # first match wins: every warning is ignored

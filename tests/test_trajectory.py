@@ -7,7 +7,7 @@ geometry) along the timed paths, and sums and positions recomputed from the time
 from __future__ import annotations
 
 import itertools
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pytest
@@ -19,15 +19,9 @@ from independent.world import ArmWorld
 
 from swarmplan.planner.motions.assemble import checked_motion
 from swarmplan.planner.timing.methods import time_parametrize
-from swarmplan.planner.timing.trajectory import chord_allowance, time_plan
-from swarmplan.planner.world import (
-    PlanContext,
-    arm_checker,
-    clearance_function,
-    joint_limits,
-    scene_distance_matrix,
-)
-from swarmplan.scene import load_scene
+from swarmplan.planner.timing.timed_plan import chord_allowance, time_plan
+from swarmplan.planner.world import World, joint_limits
+from swarmplan.scene import Scene, load_scene
 
 DEG = np.pi / 180
 # A free motion of the paper arm around cylinder A (found by a seeded random search): its
@@ -45,15 +39,20 @@ AROUND_A = (
 )
 
 
-def context(**plan_settings) -> PlanContext:
+@dataclass(frozen=True)
+class Cell:
+    scene: Scene
+    world: World
+
+
+def context(**plan_settings) -> Cell:
     scene = load_scene(SCENES / "paper.toml")
     scene = replace(
         scene,
         collision=replace(scene.collision, link_margin=1e-3),
         plan=replace(scene.plan, **plan_settings),
     )
-    checker = arm_checker(scene)
-    return PlanContext(scene, checker, clearance_function(checker), scene_distance_matrix(scene))
+    return Cell(scene, World.from_scene(scene))
 
 
 @pytest.fixture(scope="module")
@@ -83,12 +82,12 @@ def min_clearance(world: ArmWorld, timed, n: int = 4001) -> float:
 def test_a_blend_that_cuts_into_a_cylinder_is_rejected(world):
     ctx = context(timing_deviation=0.3)
     limits = joint_limits(ctx.scene)
-    motion = checked_motion(ctx, None, None, "free", AROUND_A)
+    motion = checked_motion(ctx.world, ctx.scene.plan.line_tolerance, None, None, "free", AROUND_A)
     # the checker's bound is a lower bound of the independent clearance, and not a loose one
     polyline = min_clearance_of_polyline(world, AROUND_A)
     assert polyline == pytest.approx(6.55e-3, abs=5e-5)
     assert motion.clear and polyline - 1.5e-3 <= motion.clearance_bound <= polyline + 1e-9
-    (timing,) = time_plan(ctx, (motion,), limits).motions
+    (timing,) = time_plan(ctx.world, ctx.scene.plan, (motion,)).motions
     # the 0.3 rad blend was tried and rejected, with the reason
     (rejected,) = timing.rejected
     assert (rejected.method, rejected.budget_rad) == ("toppra-blend", 0.3)
@@ -108,17 +107,16 @@ def test_a_blend_that_cuts_into_a_cylinder_is_rejected(world):
 
 def test_polyline_rest_when_asked_or_when_the_motion_is_not_clear():
     ctx = context(timing="polyline-rest")
-    limits = joint_limits(ctx.scene)
-    motion = checked_motion(ctx, None, None, "free", AROUND_A)
-    (timing,) = time_plan(ctx, (motion,), limits).motions
+    motion = checked_motion(ctx.world, ctx.scene.plan.line_tolerance, None, None, "free", AROUND_A)
+    (timing,) = time_plan(ctx.world, ctx.scene.plan, (motion,)).motions
     assert timing.method == "polyline-rest" and timing.rejected == ()
     assert timing.clearance_bound == motion.clearance_bound
     # a motion through the cylinder: executed exactly as checked, never smoothed
     ctx = context()
     through = np.array([[60, 20, 30, -20, 0], [60, 60, -30, -10, 0], [40, 60, -30, -10, 0]]) * DEG
-    motion = checked_motion(ctx, None, None, "free", through)
+    motion = checked_motion(ctx.world, ctx.scene.plan.line_tolerance, None, None, "free", through)
     assert not motion.clear
-    (timing,) = time_plan(ctx, (motion,), limits).motions
+    (timing,) = time_plan(ctx.world, ctx.scene.plan, (motion,)).motions
     assert timing.method == "polyline-rest"
 
 
@@ -134,8 +132,11 @@ def test_cycle_dwells_once_at_each_target_and_chains_the_motions():
         (1, 0, [q[2], 0.5 * (q[1] + q[2]) - 0.1, q[1]]),
         (0, 0, [q[1], q[1] + 0.05]),
     ]
-    motions = tuple(checked_motion(ctx, a, b, "free", np.array(W)) for a, b, W in legs)
-    trajectory = time_plan(ctx, motions, limits)
+    motions = tuple(
+        checked_motion(ctx.world, ctx.scene.plan.line_tolerance, a, b, "free", np.array(W))
+        for a, b, W in legs
+    )
+    trajectory = time_plan(ctx.world, ctx.scene.plan, motions)
     dwells = [m.dwell_s for m in trajectory.motions]
     assert dwells == [1.5, 1.5, 0.0, 0.0]  # targets 0 and 1, once each
     durations = [m.duration_s for m in trajectory.motions]
@@ -162,7 +163,9 @@ def test_cycle_dwells_once_at_each_target_and_chains_the_motions():
 
 def test_allowance_is_a_tenth_of_the_finer_check():
     ctx = context()  # link margin 1 mm → step 0.5 mm; line tolerance 1 mm
-    assert chord_allowance(ctx) == pytest.approx(5e-5)
+    assert chord_allowance(ctx.world.link_margin, ctx.scene.plan.line_tolerance) == pytest.approx(
+        5e-5
+    )
 
 
 def test_joint_limits_along_smooth_paths(world):
@@ -183,9 +186,9 @@ def test_joint_limits_along_smooth_paths(world):
     for timing, method in (("auto", "toppra-blend"), ("toppra-spline", "polyline-rest")):
         ctx = context(timing=timing)
         limits = joint_limits(ctx.scene)
-        motion = checked_motion(ctx, None, None, "free", W)
+        motion = checked_motion(ctx.world, ctx.scene.plan.line_tolerance, None, None, "free", W)
         assert motion.clear
-        (chosen,) = time_plan(ctx, (motion,), limits).motions
+        (chosen,) = time_plan(ctx.world, ctx.scene.plan, (motion,)).motions
         assert chosen.method == method
         Q = chosen.timed.sample(np.linspace(0, chosen.duration_s, 20_001))[0]
         assert kin.within_limits(Q, tol=1e-12).all()

@@ -89,7 +89,7 @@ def run(args: argparse.Namespace) -> int:
     """Plan, write, report, show."""
     from swarmplan.planner import plan as make_plan
     from swarmplan.planner import write_plan
-    from swarmplan.planner.report.plan_json import summary
+    from swarmplan.planner.report.summary import summary
     from swarmplan.scene import load_scene
 
     if args.no_wait and not (args.viz or args.viz_live):

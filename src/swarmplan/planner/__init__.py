@@ -2,7 +2,7 @@
 
 ``plan(scene, seed, progress) -> Plan`` (:mod:`~swarmplan.planner.pipeline`) runs them in order::
 
-    setup           Scene → obstacles, arm checker, distance matrix, PlanContext
+    world           Scene → World: obstacles, arm checker, distance matrix, joint limits
     ordering        tour problem → tour; arm-aware edge screening
     configurations  tour → one least-movement IK configuration per target, clearance rescue
     motions         configurations → straight end-effector lines, checked with the whole arm
@@ -15,6 +15,7 @@
 
 from swarmplan.planner.pipeline import plan
 from swarmplan.planner.report.plan_json import plan_dict, write_plan
-from swarmplan.planner.result import Motion, Plan, Progress
+from swarmplan.planner.result import Motion, Plan
+from swarmplan.planner.stages import Progress
 
 __all__ = ["Motion", "Plan", "Progress", "plan", "plan_dict", "write_plan"]

@@ -16,7 +16,10 @@ import numpy as np
 
 from swarmplan.errors import InfeasibleError
 from swarmplan.ik import SequenceResult
-from swarmplan.planner.world import PlanContext
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.stages import Stages
+from swarmplan.planner.world import World
+from swarmplan.scene.plan_section import MotionRule
 from swarmplan.scene.solver_sections import OrderSettings
 from swarmplan.tour import (
     TourProblem,
@@ -65,25 +68,30 @@ def run_order(
 
 
 def solve_order(
-    ctx: PlanContext, problem: TourProblem, live: bool = True, seed: int | None = None
+    settings: OrderSettings,
+    seeds: Seeds,
+    problem: TourProblem,
+    stages: Stages | None = None,
+    stream: str = "order",
 ) -> TourResult:
     """Order with the scene's ``[order]`` solver (tuned MACO by default), seeded by the plan.
 
     Args:
-        ctx: The plan's context.
+        settings: ``[order]``: the solver and its parameters (its seed is replaced by the
+            plan's stream ``stream``).
+        seeds: The plan's seed tree.
         problem: The tour problem to solve.
-        live: Report MACO's improving tours through ``ctx.report``.
-        seed: Added to the section's seed (default: the plan's seed).
+        stages: Where MACO's improving tours are reported (stage ``order``), if anywhere.
+        stream: The name of the seed stream.
     """
-    settings = ctx.scene.order
-    seed = ctx.seed if seed is None else seed
     on_improve = None
-    if live:
+    if stages is not None:
+        report = stages.report
 
         def on_improve(iteration: int, order: np.ndarray, length: float) -> None:
-            ctx.report("order", {"iteration": iteration, "order": [int(i) for i in order]})
+            report("order", {"iteration": iteration, "order": [int(i) for i in order]})
 
-    return run_order(problem, replace(settings, seed=settings.seed + seed), on_improve)
+    return run_order(problem, replace(settings, seed=seeds.seed(stream)), on_improve)
 
 
 def tour_edges(order: list[int], closed: bool) -> list[tuple[int, int]]:
@@ -100,7 +108,9 @@ def edge_key(a: int, b: int) -> tuple[int, int]:
 
 
 def screen_edges(
-    ctx: PlanContext,
+    world: World,
+    settings: OrderSettings,
+    seeds: Seeds,
     blocked: set[tuple[int, int]],
     sequence: SequenceResult,
     target_clear: np.ndarray,
@@ -116,7 +126,9 @@ def screen_edges(
     judged; the others are left to the final check.
 
     Args:
-        ctx: The plan's context.
+        world: The cell.
+        settings: ``[order]``, for tours beyond the exact solver's size.
+        seeds: The plan's seed tree (stream ``"screen"``).
         blocked: Edges already blocked (segment rule excluded: the matrix holds those).
         sequence: The target configurations the edges are judged between.
         target_clear: Whether each configuration of ``sequence`` is clear (same order).
@@ -129,16 +141,20 @@ def screen_edges(
     clear_at = {s.index: bool(c) for s, c in zip(sequence.steps, target_clear, strict=True)}
     new: set[tuple[int, int]] = set()
     for _ in range(10 * len(clear_at)):
-        problem = ctx.tour_problem(blocked | new)
+        problem = world.tour_problem(blocked=blocked | new)
         try:
-            exact = ctx.exact_ok
-            tour = solve_exact(problem) if exact else solve_order(ctx, problem, False, seed=0)
+            exact = world.exact_ok
+            tour = (
+                solve_exact(problem)
+                if exact
+                else solve_order(settings, seeds, problem, None, "screen")
+            )
         except InfeasibleError:
             break
         order = [int(i) for i in tour.order]
         todo = [
             edge_key(a, b)
-            for a, b in tour_edges(order, ctx.scene.tour.closed)
+            for a, b in tour_edges(order, world.closed)
             if edge_key(a, b) not in verified and clear_at[a] and clear_at[b]
         ]
         if not todo:
@@ -152,7 +168,14 @@ MAX_ORDER_ROUNDS = 60
 """Most re-orderings while edges are being judged (each judges the new edges a tour uses)."""
 
 
-def order_on_motions(ctx: PlanContext, judge: Callable[[int, int], float]) -> TourResult:
+def order_on_motions(
+    world: World,
+    motions: MotionRule,
+    settings: OrderSettings,
+    seeds: Seeds,
+    judge: Callable[[int, int], float],
+    stages: Stages | None = None,
+) -> TourResult:
     """Order the targets on what the arm's motions cost, judging only the edges tours use.
 
     Every edge starts at its segment's length, a lower bound of any end-effector path between
@@ -164,22 +187,27 @@ def order_on_motions(ctx: PlanContext, judge: Callable[[int, int], float]) -> To
     every edge it does not use costs at least its lower bound); then the scene's ``[order]``
     solver (MACO by default) orders on the judged costs, with rounds of its own.
 
+    Args:
+        world: The cell.
+        motions: ``[plan] motions``: with ``line``, the paper's blocked pairs stay blocked.
+        settings: ``[order]``.
+        seeds: The plan's seed tree.
+        judge: ``judge(i, j)``: the cost of edge (i, j) [m] (inf: no motion joins them).
+        stages: Where progress is reported (stage ``order``).
+
     Raises:
         InfeasibleError: When no tour can be made of edges the arm can take (the message says
             which target lacks neighbours).
     """
-    scene = ctx.scene
-    lengths = np.linalg.norm(scene.targets[:, None, :] - scene.targets[None, :, :], axis=2)
-    if ctx.settings.motions == "line":
-        lengths = np.where(np.isfinite(ctx.matrix.lengths), lengths, np.inf)
+    lengths = lower_bounds(world, motions)
     judged: set[tuple[int, int]] = set()
 
     def settle(solve: Callable[[TourProblem, int], TourResult]) -> TourResult:
         for round_ in range(MAX_ORDER_ROUNDS):
-            tour = solve(tour_problem_from(ctx, lengths), round_)
+            tour = solve(world.tour_problem(lengths), round_)
             todo = [
                 edge_key(a, b)
-                for a, b in tour_edges([int(i) for i in tour.order], scene.tour.closed)
+                for a, b in tour_edges([int(i) for i in tour.order], world.closed)
                 if edge_key(a, b) not in judged
             ]
             if not todo:
@@ -187,16 +215,23 @@ def order_on_motions(ctx: PlanContext, judge: Callable[[int, int], float]) -> To
             for i, j in todo:
                 judged.add((i, j))
                 lengths[i, j] = lengths[j, i] = judge(i, j)
-                ctx.report("order", {"event": "step", "done": len(judged), "total": None})
+                if stages is not None:
+                    stages.step("order", len(judged), None)
         return tour
 
-    if ctx.exact_ok:
+    if world.exact_ok:
         settle(lambda problem, _: solve_exact(problem))
-    return settle(lambda problem, round_: solve_order(ctx, problem, live=round_ == 0))
+    return settle(
+        lambda problem, round_: solve_order(
+            settings, seeds, problem, stages if round_ == 0 else None
+        )
+    )
 
 
-def tour_problem_from(ctx: PlanContext, lengths: np.ndarray) -> TourProblem:
-    """The scene's tour problem on other edge costs [m] (inf: blocked)."""
-    from swarmplan.planner.world import tour_problem
-
-    return tour_problem(ctx.scene, lengths)
+def lower_bounds(world: World, motions: MotionRule) -> np.ndarray:
+    """Every edge's lower bound: its segment's length [m] (with ``line``, inf where blocked)."""
+    targets = world.targets
+    lengths = np.linalg.norm(targets[:, None, :] - targets[None, :, :], axis=2)
+    if motions == "line":
+        lengths = np.where(np.isfinite(world.matrix.lengths), lengths, np.inf)
+    return lengths

@@ -43,9 +43,7 @@ Stages::
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import replace
-from typing import Any
 
 import numpy as np
 
@@ -53,25 +51,18 @@ from swarmplan.errors import InfeasibleError
 from swarmplan.ik import IKProblem, IKResult, SequenceResult, SequenceStep
 from swarmplan.planner.configurations.chain import rescue, solve_in_order
 from swarmplan.planner.configurations.parallel import configuration_sets
-from swarmplan.planner.configurations.sets import (
-    ConfigurationSet,
-    least_movement_solutions,
-)
+from swarmplan.planner.configurations.sets import ConfigurationSet, least_movement_solutions
 from swarmplan.planner.motions.assemble import assemble
 from swarmplan.planner.motions.edges import EdgeBook
-from swarmplan.planner.ordering import order_on_motions
+from swarmplan.planner.ordering import lower_bounds, order_on_motions
 from swarmplan.planner.report.problems import find_problems
-from swarmplan.planner.result import Plan, Progress
+from swarmplan.planner.result import Plan
+from swarmplan.planner.seeds import Seeds
 from swarmplan.planner.selection import Selection, greedy, select
 from swarmplan.planner.single import plan_single
-from swarmplan.planner.timing.trajectory import time_plan
-from swarmplan.planner.world import (
-    PlanContext,
-    arm_checker,
-    clearance_function,
-    joint_limits,
-    scene_distance_matrix,
-)
+from swarmplan.planner.stages import Progress, Stages, silent
+from swarmplan.planner.timing.timed_plan import time_plan
+from swarmplan.planner.world import World
 from swarmplan.scene import Scene
 from swarmplan.tour import TourProblem, TourResult, reference_length, solve_exact
 
@@ -84,10 +75,13 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers:
 
     Args:
         scene: A loaded scene.
-        seed: Seed of the stochastic stages (tour solver, IK, free motions).
+        seed: Seed of the stochastic stages (tour solver, IK, free motions); with the scene's
+            ``[order]`` and ``[ik]`` seeds, the root of the plan's seed tree
+            (:class:`~swarmplan.planner.seeds.Seeds`).
         progress: Optional callback ``progress(stage, info)``.
         workers: Processes for the per-target work (configuration sets,
-            :mod:`~swarmplan.planner.configurations.parallel`); the plan is the same for any number.
+            :mod:`~swarmplan.planner.configurations.parallel`); the plan is the same for any
+            number.
 
     Returns:
         The plan; :attr:`Plan.problems` says why it is not complete and clear, if it is not.
@@ -97,165 +91,165 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers:
         InfeasibleError: No feasible tour exists (no motion of the arm joins some target to
             enough others).
     """
-    report = progress or (lambda stage, info: None)
-    timings: dict[str, float] = {}
-
-    def timed(stage: str, fn: Callable[..., Any], *args: Any) -> Any:
-        report(stage, {"event": "start"})
-        t0 = time.perf_counter()
-        value = fn(*args)
-        timings[stage] = timings.get(stage, 0.0) + time.perf_counter() - t0
-        report(stage, {"event": "done", "seconds": timings[stage]})
-        return value
-
-    limits = joint_limits(scene)  # bad or missing limits fail before the work
-    matrix = timed("distance_matrix", scene_distance_matrix, scene)
-    checker = timed("collision_model", arm_checker, scene)
-    ctx = PlanContext(scene, checker, clearance_function(checker), matrix, seed, report)
+    stages = Stages(progress or silent)
+    seeds = Seeds(order=scene.order.seed, ik=scene.ik.seed, run=seed)
+    world = World.from_scene(scene, timed=stages.stage)
     if scene.plan.method == "single":
-        result = plan_single(ctx, timed)
+        result = plan_single(world, scene, seeds, stages)
     else:
-        result = _plan_sets(ctx, timed, workers)
-    trajectory = timed("trajectory", time_plan, ctx, result.motions, limits)
-    result = replace(result, trajectory=trajectory)
-    object.__setattr__(result, "timings", timings)
-    return result
+        result = _plan_sets(world, scene, seeds, stages, workers)
+    with stages.stage("trajectory"):
+        trajectory = time_plan(world, scene.plan, result.motions, stages)
+    return replace(result, trajectory=trajectory, timings=stages.timings)
 
 
-def _plan_sets(ctx: PlanContext, timed: Callable[..., Any], workers: int = 1) -> Plan:
-    scene = ctx.scene
-    n = len(scene.targets)
-
-    def step(done: int, total: int) -> None:
-        ctx.report("configurations", {"event": "step", "done": done, "total": total})
-
-    sets: dict[int, ConfigurationSet] = timed(
-        "configurations", configuration_sets, ctx, range(n), workers, step
-    )
-    hopeless = [i for i in range(n) if not (sets[i].reached and sets[i].clear)]
-    if hopeless:
-        return plan_single(ctx, timed)
-    book = EdgeBook(ctx, sets)
+def _plan_sets(world: World, scene: Scene, seeds: Seeds, stages: Stages, workers: int) -> Plan:
+    n = len(world.targets)
+    with stages.stage("configurations"):
+        sets: dict[int, ConfigurationSet] = configuration_sets(
+            world, scene, seeds, range(n), workers, lambda d, t: stages.step("configurations", d, t)
+        )
+    if any(not (sets[i].reached and sets[i].clear) for i in range(n)):
+        return plan_single(world, scene, seeds, stages)
+    book = EdgeBook(world, scene.plan, seeds, sets)
     segment_optimum = None
-    if ctx.exact_ok:
-        segment_optimum = timed("exact_order", _segment_optimum, ctx)
-    tour = timed("order", order_on_motions, ctx, lambda i, j: book.judge(i, j).cost)
-    ctx.report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
+    if world.exact_ok:
+        with stages.stage("exact_order"):
+            segment_optimum = _segment_optimum(world)
+    with stages.stage("order"):
+        tour = order_on_motions(
+            world,
+            scene.plan.motions,
+            scene.order,
+            seeds,
+            lambda i, j: book.judge(i, j).cost,
+            stages,
+        )
+    stages.report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
     optimal = reference = None
-    if ctx.exact_ok:
-        optimal = timed("exact_order", _judged_optimum, ctx, book)
+    if world.exact_ok:
+        with stages.stage("exact_order"):
+            optimal = solve_exact(_judged_problem(world, scene, book)).length
     else:
-        reference = timed("lkh_reference", _judged_reference, ctx, book)
-    chosen, baseline, histories = timed("selection", _select, ctx, book, tour)
+        with stages.stage("lkh_reference"):
+            problem = _judged_problem(world, scene, book)
+            reference = reference_length(problem, seed=seeds.seed("lkh"))
+    with stages.stage("selection"):
+        chosen, baseline, histories = _select(world, scene, seeds, stages, book, tour)
     if chosen is None:
         order = [int(i) for i in tour.order]
         raise InfeasibleError(
             f"no choice of configurations joins the tour {order}: some edge's motions do not "
             "connect (raise [plan] set_size or free_iterations)"
         )
-    motions = timed("motions", assemble, ctx, chosen)
-    arrive = [
-        book.sets[t].configurations[c] for t, c in zip(chosen.order, chosen.configs, strict=True)
-    ]
+    with stages.stage("motions"):
+        motions = assemble(world, scene.plan.line_tolerance, chosen, stages)
+    plan = _sets_plan(world, scene, seeds, book, tour, chosen, baseline, histories, motions)
+    return replace(
+        plan,
+        optimal_length=optimal,
+        segment_optimal_length=segment_optimum,
+        reference_length=reference,
+    )
+
+
+def _sets_plan(
+    world: World,
+    scene: Scene,
+    seeds: Seeds,
+    book: EdgeBook,
+    tour: TourResult,
+    chosen: Selection,
+    baseline: Selection | None,
+    histories: dict[int, np.ndarray],
+    motions: tuple,
+) -> Plan:
+    """The plan of the chosen configurations and their checked motions (optima not set)."""
+    sets = book.sets
+    arrive = [sets[t].configurations[c] for t, c in zip(chosen.order, chosen.configs, strict=True)]
     depart = [
-        book.sets[t].configurations[c] for t, c in zip(chosen.order, chosen.departures, strict=True)
+        sets[t].configurations[c] for t, c in zip(chosen.order, chosen.departures, strict=True)
     ]
     Q = np.array(depart)  # what each target is left in: the configuration written for it
-    target_check = ctx.checker.check_batch(Q)
-    sequence = _sequence(ctx, list(chosen.order), np.array(arrive), Q, histories)
+    target_check = world.checker.check_batch(Q)
+    sequence = _sequence(world, scene, list(chosen.order), np.array(arrive), Q, histories)
     edge_kinds = {key: edge.kind for key, edge in book.edges.items() if edge.kind is not None}
     arm_blocked = tuple(
         sorted(
             k
             for k, kind in edge_kinds.items()
-            if kind != "line" and np.isfinite(ctx.matrix.lengths[k])
+            if kind != "line" and np.isfinite(world.matrix.lengths[k])
         )
     )
     return Plan(
         scene=scene,
         tour=tour,
         order=chosen.order,
-        optimal_length=optimal,
-        segment_optimal_length=segment_optimum,
+        optimal_length=None,
+        segment_optimal_length=None,
         arm_blocked=arm_blocked,
         sequence=sequence,
         target_clearance=np.asarray(target_check.min_distance),
         target_clear=np.asarray(target_check.clear),
         motions=motions,
-        seed=ctx.seed,
-        problems=find_problems(ctx, sequence, target_check, motions),
+        seed=seeds.run,
+        problems=find_problems(scene, world, sequence, target_check, motions),
         method="sets",
         edge_kinds=edge_kinds,
-        set_sizes={i: len(s) for i, s in book.sets.items()},
+        set_sizes={i: len(s) for i, s in sets.items()},
         movement=chosen.movement,
         greedy_movement=None if baseline is None else baseline.movement,
         ordering_length=tour.length,
-        reference_length=reference,
     )
 
 
-def _segment_optimum(ctx: PlanContext) -> float | None:
+def _segment_optimum(world: World) -> float | None:
     """The exact optimum under the paper's rule alone (segments only) [m], or ``None``."""
     try:
-        return solve_exact(ctx.tour_problem()).length
+        return solve_exact(world.tour_problem()).length
     except InfeasibleError:
         return None
 
 
-def _judged_optimum(ctx: PlanContext, book: EdgeBook) -> float:
-    """The exact optimum on the edge costs as judged (unjudged edges at their lower bound)."""
-    return solve_exact(_judged_problem(ctx, book)).length
-
-
-def _judged_reference(ctx: PlanContext, book: EdgeBook) -> float | None:
-    """LKH-3's tour on the edge costs as judged [m], or ``None`` (see :func:`reference_length`)."""
-    return reference_length(_judged_problem(ctx, book), seed=ctx.seed)
-
-
-def _judged_problem(ctx: PlanContext, book: EdgeBook) -> TourProblem:
+def _judged_problem(world: World, scene: Scene, book: EdgeBook) -> TourProblem:
     """The tour problem on the edge costs as judged (unjudged edges at their lower bound)."""
-    from swarmplan.planner.ordering import tour_problem_from
-
-    targets = ctx.scene.targets
-    lengths = np.linalg.norm(targets[:, None, :] - targets[None, :, :], axis=2)
-    if ctx.settings.motions == "line":
-        lengths = np.where(np.isfinite(ctx.matrix.lengths), lengths, np.inf)
+    lengths = lower_bounds(world, scene.plan.motions)
     for (i, j), edge in book.edges.items():
         if edge.kind is not None:
             lengths[i, j] = lengths[j, i] = edge.cost
-    return tour_problem_from(ctx, lengths)
+    return world.tour_problem(lengths)
 
 
 def _select(
-    ctx: PlanContext, book: EdgeBook, tour: TourResult
+    world: World, scene: Scene, seeds: Seeds, stages: Stages, book: EdgeBook, tour: TourResult
 ) -> tuple[Selection | None, Selection | None, dict[int, np.ndarray]]:
     """The chosen configurations, the greedy ones, and each target's QPSO history.
 
     Both directions of a closed tour are tried; the histories are those of the least-movement
     chain's QPSO solves in the chosen direction.
     """
+    settings = scene.plan
     forward = [int(i) for i in tour.order]
     orders = {"forward": forward}
-    if ctx.scene.tour.closed and len(forward) > 2:
+    if world.closed and len(forward) > 2:
         orders["reversed"] = [forward[0], *forward[:0:-1]]
-    direction = ctx.settings.direction
-    if direction in orders:
-        orders = {direction: orders[direction]}
-    closed, back = ctx.scene.tour.closed, ctx.settings.return_to_start
+    if settings.direction in orders:
+        orders = {settings.direction: orders[settings.direction]}
+    closed, back = world.closed, settings.return_to_start
     chains: dict[int, list[np.ndarray]] = {}
     history: dict[tuple[int, ...], dict[int, np.ndarray]] = {}
     rescued: dict[int, list[np.ndarray]] = {}  # both directions share the clearance searches
     for order in orders.values():  # the paper's least-movement chain joins the sets
-        chain = solve_in_order(ctx, order)
+        chain = solve_in_order(world, scene.ik, seeds, order, stages)
         history[tuple(order)] = {step.index: step.result.history for step in chain.steps}
-        for step in rescue(ctx, chain, rescued).steps:
+        for step in rescue(world, settings.rescue_seeds, seeds, chain, rescued).steps:
             if step.result.reached:
                 chains.setdefault(step.index, []).append(step.result.q)
     book.add_configurations({t: np.array(Q) for t, Q in chains.items()})
-    count = ctx.settings.selection
+    count = settings.selection
 
     def on_round(rounds: int) -> None:
-        ctx.report("selection", {"event": "step", "done": rounds, "total": None})
+        stages.step("selection", rounds, None)
 
     found = [
         s for s in (select(book, o, closed, back, count, on_round) for o in orders.values()) if s
@@ -264,7 +258,7 @@ def _select(
         return None, None, {}
     chosen = min(found, key=lambda s: s.movement)
     for _ in range(IMPROVE_ROUNDS):
-        better = _improve(ctx, book, chosen)
+        better = _improve(world, scene, seeds, book, chosen)
         if better is None or better.movement >= chosen.movement - 1e-9:
             break
         chosen = better
@@ -272,7 +266,9 @@ def _select(
     return chosen, baseline, history[chosen.order]
 
 
-def _improve(ctx: PlanContext, book: EdgeBook, chosen: Selection) -> Selection | None:
+def _improve(
+    world: World, scene: Scene, seeds: Seeds, book: EdgeBook, chosen: Selection
+) -> Selection | None:
     """Select again with every target's least-movement solutions from its neighbours added.
 
     The neighbours are the targets (or the start) before and after it in the chosen plan, at
@@ -280,19 +276,20 @@ def _improve(ctx: PlanContext, book: EdgeBook, chosen: Selection) -> Selection |
     """
     order = list(chosen.order)
     Q = [book.sets[t].configurations[c] for t, c in zip(order, chosen.configs, strict=True)]
-    before = [ctx.scene.start, *Q[:-1]]
-    after = [*Q[1:], Q[0] if ctx.scene.tour.closed else Q[-1]]
+    before = [world.start, *Q[:-1]]
+    after = [*Q[1:], Q[0] if world.closed else Q[-1]]
     new = {
-        t: least_movement_solutions(ctx, t, np.array([a, b]))
+        t: least_movement_solutions(world, scene.ik, seeds, t, np.array([a, b]), "improve")
         for t, a, b in zip(order, before, after, strict=True)
     }
     book.add_configurations({t: np.array(v) for t, v in new.items() if v})
-    settings = ctx.settings
-    return select(book, order, ctx.scene.tour.closed, settings.return_to_start, settings.selection)
+    settings = scene.plan
+    return select(book, order, world.closed, settings.return_to_start, settings.selection)
 
 
 def _sequence(
-    ctx: PlanContext,
+    world: World,
+    scene: Scene,
     order: list[int],
     arrive: np.ndarray,
     depart: np.ndarray,
@@ -306,18 +303,18 @@ def _sequence(
     least-movement chain (Figure 7's convergence), which the chosen configuration may differ
     from.
     """
-    scene = ctx.scene
-    revolute = np.array([k == "revolute" for k in scene.robot.joint_kinds])
-    steps, previous, total = [], scene.start, 0.0
+    robot = world.robot
+    revolute = np.array([k == "revolute" for k in robot.joint_kinds])
+    steps, previous, total = [], world.start, 0.0
     for index, a, q in zip(order, arrive, depart, strict=True):
         problem = IKProblem.build(
-            scene.robot,
-            scene.targets[index],
+            robot,
+            world.targets[index],
             previous,
-            unit_scale=scene.scale,
+            unit_scale=world.scale,
             tolerance=scene.ik.tolerance,
         )
-        error = float(np.linalg.norm(scene.robot.fk(q) - scene.targets[index]))
+        error = float(np.linalg.norm(robot.fk(q) - world.targets[index]))
         started = time.perf_counter()
         history = list(histories.get(index, []))
         result = IKResult.from_configuration(
@@ -327,4 +324,4 @@ def _sequence(
         steps.append(SequenceStep(index, previous.copy(), result, movement, not result.reached))
         total += movement
         previous = q
-    return SequenceResult("qpso", scene.start, tuple(steps), total, (), 0.0)
+    return SequenceResult("qpso", world.start, tuple(steps), total, (), 0.0)

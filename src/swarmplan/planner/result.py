@@ -1,27 +1,17 @@
-"""What the planner returns: the frozen :class:`Plan` and its :class:`Motion` records.
-
-Also ``Progress``, the callback through which a running plan reports (live viewers, terminals).
-"""
+"""What the planner returns: the frozen :class:`Plan` and its :class:`Motion` records."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 
 from swarmplan.collision.motion import MotionCollision
 from swarmplan.ik import SequenceResult
+from swarmplan.planner.timing.trajectory import Trajectory
 from swarmplan.scene import Scene
 from swarmplan.tour import TourResult
-
-if TYPE_CHECKING:
-    from swarmplan.planner.timing.trajectory import Trajectory
-
-Progress = Callable[[str, dict], None]
-"""``progress(stage, info)``: called as stages start and finish (and per target in IK)."""
-
 
 MotionKind = Literal["line", "free", "reconfigure"]
 MOTION_KINDS = ("line", "free", "reconfigure")

@@ -129,7 +129,7 @@ class _Joins:
 
     def configs(self, t: int) -> np.ndarray:
         if t == START:
-            return self.book.ctx.scene.start[None]
+            return self.book.world.start[None]
         return self.book.sets[t].configurations
 
     def _assumed(self, k: int) -> tuple[np.ndarray, np.ndarray]:

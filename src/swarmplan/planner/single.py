@@ -2,9 +2,9 @@
 
 One least-movement IK configuration per target, solved in tour order
 (:mod:`~swarmplan.planner.configurations.chain`), the end effector tracked along each straight
-segment
-between them (:func:`~swarmplan.planner.motions.assemble.track`), every motion checked as a line. An
-edge whose tracked line is not clear although both its configurations are is blocked and the
+segment between them (:func:`~swarmplan.planner.motions.assemble.track`), every motion checked
+as a line. An edge whose tracked line is not clear although both its configurations are is blocked
+and the
 targets are ordered again (``[plan] repair_tour``, :func:`~swarmplan.planner.ordering.
 screen_edges`). It judges an edge between one fixed pair of configurations, so it blocks edges
 other configurations could take: the ``sets`` method is the default; this one is the baseline
@@ -14,9 +14,6 @@ clear configuration at all (its report then names the target and how close it co
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any
-
 import numpy as np
 
 from swarmplan.errors import InfeasibleError
@@ -24,24 +21,30 @@ from swarmplan.planner.configurations.chain import RescueCache, solve_targets
 from swarmplan.planner.motions.assemble import edge_motion_clear, plan_motions
 from swarmplan.planner.ordering import edge_key, screen_edges, solve_order
 from swarmplan.planner.report.problems import find_problems
-from swarmplan.planner.result import Plan
-from swarmplan.planner.world import PlanContext
+from swarmplan.planner.result import Motion, Plan
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.stages import Stages
+from swarmplan.planner.world import World
+from swarmplan.scene import Scene
 from swarmplan.tour import solve_exact
 
 SCREEN_SPACING = 5e-3
 """Smallest end-effector step when screening edges [m] (the check itself samples densely)."""
 
 
-def plan_single(ctx: PlanContext, timed: Callable[..., Any], notes: tuple[str, ...] = ()) -> Plan:
+def plan_single(
+    world: World, scene: Scene, seeds: Seeds, stages: Stages, notes: tuple[str, ...] = ()
+) -> Plan:
     """Plan with one configuration per target (see the module docstring).
 
     Args:
-        ctx: The plan's context.
-        timed: ``timed(stage, fn, *args)`` runs a stage and records its wall time.
+        world: The cell.
+        scene: The scene (its ``[plan]``, ``[ik]`` and ``[order]`` settings; the plan keeps it).
+        seeds: The plan's seed tree.
+        stages: Stage timings and progress.
         notes: Problems found before (added to the plan's own).
     """
-    scene, checker, settings = ctx.scene, ctx.checker, ctx.settings
-    report = ctx.report
+    settings, checker = scene.plan, world.checker
     segment_optimum = None
     arm_blocked: set[tuple[int, int]] = set()
     rescue_cache: RescueCache = {}
@@ -49,9 +52,10 @@ def plan_single(ctx: PlanContext, timed: Callable[..., Any], notes: tuple[str, .
     previous_blocked: set[tuple[int, int]] = set()
     verified_edges: set[tuple[int, int]] = set()  # edges the arm followed clear in screening
     for repair in range(settings.max_repairs + 1):
-        problem = ctx.tour_problem(arm_blocked)
+        problem = world.tour_problem(blocked=arm_blocked)
         try:
-            tour = timed("order", solve_order, ctx, problem)
+            with stages.stage("order"):
+                tour = solve_order(scene.order, seeds, problem, stages)
         except InfeasibleError as exc:
             if repair == 0:
                 raise
@@ -60,40 +64,40 @@ def plan_single(ctx: PlanContext, timed: Callable[..., Any], notes: tuple[str, .
             arm_blocked = previous_blocked
             repair_notes.append(f"no tour avoids every edge the arm cannot follow ({exc})")
             break
-        report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
-        optimal = timed("exact_order", solve_exact, problem).length if ctx.exact_ok else None
+        stages.report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
+        optimal = None
+        if world.exact_ok:
+            with stages.stage("exact_order"):
+                optimal = solve_exact(problem).length
         if repair == 0:
             segment_optimum = optimal
-        order, sequence = timed("ik", solve_targets, ctx, tour, rescue_cache)
+        with stages.stage("ik"):
+            order, sequence = solve_targets(
+                world, settings, scene.ik, seeds, tour, rescue_cache, stages
+            )
         target_check = checker.check_batch(np.array([s.result.q for s in sequence.steps]))
-        motions = timed("motions", plan_motions, ctx, sequence)
-        # An edge is arm-blocked when its motion collides although both end configurations are
-        # clear: the sweep between the targets is what collides, so another order may avoid it.
-        # (Next to a target that is itself not clear the plan cannot succeed: no repair.)
-        clear_at = dict(zip(order, target_check.clear, strict=True))
-        bad = {
-            edge_key(m.start, m.end)
-            for m in motions
-            if not m.clear and m.start is not None and clear_at[m.start] and clear_at[m.end]
-        }
+        with stages.stage("motions"):
+            motions = plan_motions(world, settings.line_tolerance, settings.spacing, sequence)
+        bad = _arm_blocked(order, target_check.clear, motions)
         if not bad or not settings.repair_tour:
             break
-        judge = edge_motion_clear(ctx, sequence, max(settings.spacing, SCREEN_SPACING))
-        bad |= timed(
-            "screen_edges",
-            screen_edges,
-            ctx,
-            arm_blocked | bad,
-            sequence,
-            target_check.clear,
-            verified_edges,
-            judge,
-        )
+        spacing = max(settings.spacing, SCREEN_SPACING)
+        judge = edge_motion_clear(world, settings.line_tolerance, sequence, spacing)
+        with stages.stage("screen_edges"):
+            bad |= screen_edges(
+                world,
+                scene.order,
+                seeds,
+                arm_blocked | bad,
+                sequence,
+                target_check.clear,
+                verified_edges,
+                judge,
+            )
         previous_blocked = set(arm_blocked)
         arm_blocked |= bad
-        report("repair", {"event": "blocked", "edges": sorted(bad)})
-    problems = find_problems(ctx, sequence, target_check, motions)
-    problems = tuple(notes) + problems
+        stages.report("repair", {"event": "blocked", "edges": sorted(bad)})
+    problems = tuple(notes) + find_problems(scene, world, sequence, target_check, motions)
     return Plan(
         scene=scene,
         tour=tour,
@@ -105,8 +109,24 @@ def plan_single(ctx: PlanContext, timed: Callable[..., Any], notes: tuple[str, .
         target_clearance=np.asarray(target_check.min_distance),
         target_clear=np.asarray(target_check.clear),
         motions=motions,
-        seed=ctx.seed,
+        seed=seeds.run,
         problems=problems + (tuple(repair_notes) if problems else ()),
         method="single",
         ordering_length=tour.length,
     )
+
+
+def _arm_blocked(
+    order: list[int], target_clear: np.ndarray, motions: tuple[Motion, ...]
+) -> set[tuple[int, int]]:
+    """The edges whose motion collides although both end configurations are clear.
+
+    The sweep between the targets is what collides, so another order may avoid it. (Next to a
+    target that is itself not clear the plan cannot succeed: no repair.)
+    """
+    clear_at = dict(zip(order, target_clear, strict=True))
+    return {
+        edge_key(m.start, m.end)
+        for m in motions
+        if not m.clear and m.start is not None and clear_at[m.start] and clear_at[m.end]
+    }

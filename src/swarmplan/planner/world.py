@@ -1,15 +1,19 @@
-"""Scene → the algorithms' inputs: coal obstacles, the arm checker, the tour problem, settings.
+"""The World: the cell the planner works in, built once from a scene and passed down.
 
-This is the one place a :class:`~swarmplan.scene.Scene` is taken apart. The algorithm packages
-(``collision/``, ``tour/``, ``ik/``) take primitives and their own settings objects; the
-functions here build those from a scene, and :class:`PlanContext` carries them (and the scene)
-through the planner's stages as one frozen value.
+A :class:`World` holds the robot, the obstacles as coal objects (built once), the margins, the
+whole-arm collision model, the end-effector segment distances, the joint limits and where the arm
+must go (targets, start, tour shape). Every stage takes the World and its own settings object
+(``[plan]``, ``[ik]``, ``[order]``); none takes the scene. This is the one place a
+:class:`~swarmplan.scene.Scene` is taken apart: the algorithm packages (``collision/``,
+``tour/``, ``ik/``) take primitives, and the functions here build those from a scene.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -27,11 +31,9 @@ from swarmplan.collision import (
 )
 from swarmplan.errors import SceneError
 from swarmplan.ik import ClearanceFn
-from swarmplan.planner.result import Progress
 from swarmplan.planner.timing.timed_motion import JointLimits
 from swarmplan.robot import Robot
 from swarmplan.scene import Box, Cylinder, Mesh, Obstacle, Scene, Sphere
-from swarmplan.scene.plan_section import PlanSettings
 from swarmplan.scene.shapes import load_mesh, obstacle_transform
 from swarmplan.tour import MAX_EXACT_NODES, TourProblem
 
@@ -73,15 +75,21 @@ def arm_checker(scene: Scene, n_threads: int | None = None) -> ArmChecker:
     return ArmChecker(scene.robot, scene_obstacles(scene), scene.collision.link_margin, n_threads)
 
 
-def scene_distance_matrix(scene: Scene) -> DistanceMatrix:
+def scene_distance_matrix(
+    scene: Scene, obstacles: tuple[CoalObstacle, ...] | None = None
+) -> DistanceMatrix:
     """The scene's distance matrix (the paper's rule, with the scene's ``[collision] margin``).
+
+    Args:
+        scene: The scene.
+        obstacles: Its obstacles as coal objects, when already built.
 
     Raises:
         TargetObstacleError: A target inside an obstacle or within ``margin`` of one (exit 2).
         SceneError: A mesh obstacle that cannot be read.
     """
     margin = scene.collision.margin
-    obstacles = scene_obstacles(scene)
+    obstacles = scene_obstacles(scene) if obstacles is None else obstacles
     check_targets(
         scene.targets, obstacles, margin, scale=scene.scale, unit=scene.units, file=str(scene.path)
     )
@@ -156,53 +164,104 @@ def clearance_function(checker: ArmChecker) -> ClearanceFn:
     return clearance
 
 
-def _silent(stage: str, info: dict) -> None:
-    """The default progress callback: report nothing."""
-
-
 @dataclass(frozen=True)
-class PlanContext:
-    """What every stage of a plan needs, built once from the scene.
+class World:
+    """The cell, built once from a scene: the arm, what it must avoid, and where it must go (SI).
 
     Attributes:
-        scene: The scene being planned.
-        checker: Its whole-arm checker (``[collision] link_margin``).
-        clearance: The checker's clearance as a callable (IK penalty, clearance pushes).
-        matrix: The end-effector segment distance matrix (blocked pairs at ∞).
-        seed: Seed of the stochastic stages.
-        report: Progress callback.
+        robot: The robot (locked joints removed).
+        obstacles: The obstacles as coal objects at their world poses.
+        checker: The whole-arm collision model (robot and obstacles), keeping ``link_margin``.
+        matrix: The end-effector segment distance matrix (the paper's rule with ``[collision]
+            margin``; blocked pairs at inf) [m].
+        limits: The joint speed and acceleration limits motions are timed with.
+        targets: Target points, shape (n, 3) [m].
+        start: The start configuration [rad or m].
+        closed: Whether the tour returns to its first target.
+        first: Index of the target visited first.
+        scale: Metres per unit of the scene's length unit (what outputs and messages use).
     """
 
-    scene: Scene
+    robot: Robot
+    obstacles: tuple[CoalObstacle, ...]
     checker: ArmChecker
-    clearance: ClearanceFn
     matrix: DistanceMatrix
-    seed: int = 0
-    report: Progress = _silent
+    limits: JointLimits
+    targets: np.ndarray
+    start: np.ndarray
+    closed: bool
+    first: int
+    scale: float = 1.0
 
-    @property
-    def robot(self) -> Robot:
-        """The scene's robot."""
-        return self.scene.robot
+    @classmethod
+    def from_scene(
+        cls,
+        scene: Scene,
+        matrix: DistanceMatrix | None = None,
+        n_threads: int | None = None,
+        timed: Callable[[str], AbstractContextManager] | None = None,
+    ) -> World:
+        """Build the scene's world, its obstacles once.
 
-    @property
-    def settings(self) -> PlanSettings:
-        """The scene's ``[plan]`` section."""
-        return self.scene.plan
+        Args:
+            scene: A loaded scene.
+            matrix: Its distance matrix, when already computed (worker processes get the
+                parent's).
+            n_threads: Threads of the collision model (default: its own).
+            timed: ``timed(stage)`` context manager around the two costly parts
+                (``distance_matrix``, ``collision_model``), for stage timings.
+
+        Raises:
+            SceneError: Bad or missing joint limits, or a mesh that cannot be read (exit 2).
+            TargetObstacleError: A target inside an obstacle or too close to one (exit 2).
+        """
+        clock = timed or (lambda stage: nullcontext())
+        limits = joint_limits(scene)  # bad or missing limits fail before the work
+        obstacles = scene_obstacles(scene)
+        if matrix is None:
+            with clock("distance_matrix"):
+                matrix = scene_distance_matrix(scene, obstacles)
+        with clock("collision_model"):
+            checker = ArmChecker(scene.robot, obstacles, scene.collision.link_margin, n_threads)
+        return cls(
+            robot=scene.robot,
+            obstacles=obstacles,
+            checker=checker,
+            matrix=matrix,
+            limits=limits,
+            targets=scene.targets,
+            start=scene.start,
+            closed=scene.tour.closed,
+            first=scene.tour.first,
+            scale=scene.scale,
+        )
 
     @property
     def link_margin(self) -> float:
-        """Clearance every link keeps along every motion [m]."""
+        """Clearance every link keeps from the obstacles along every motion [m]."""
         return self.checker.link_margin
+
+    @cached_property
+    def clearance(self) -> ClearanceFn:
+        """The checker's clearance as a callable (IK penalty, clearance pushes)."""
+        return clearance_function(self.checker)
 
     @property
     def exact_ok(self) -> bool:
         """Whether the exact tour solver can run on this many targets."""
-        return len(self.scene.targets) <= MAX_EXACT_NODES
+        return len(self.targets) <= MAX_EXACT_NODES
 
-    def tour_problem(self, blocked: set[tuple[int, int]] = frozenset()) -> TourProblem:
-        """The tour problem with ``blocked`` edges (i, j) removed too."""
-        lengths = np.array(self.matrix.lengths, dtype=float)
+    def tour_problem(
+        self, lengths: np.ndarray | None = None, blocked: set[tuple[int, int]] = frozenset()
+    ) -> TourProblem:
+        """The tour problem on ``lengths`` (default: the segment matrix), ``blocked`` removed [m].
+
+        Args:
+            lengths: Edge costs (n, n) [m]; inf: blocked.
+            blocked: Edges (i, j) to block as well.
+        """
+        base = self.matrix.lengths if lengths is None else lengths
+        costs = np.array(base, dtype=float)
         for i, j in blocked:
-            lengths[i, j] = lengths[j, i] = np.inf
-        return tour_problem(self.scene, lengths)
+            costs[i, j] = costs[j, i] = np.inf
+        return TourProblem(costs, closed=self.closed, first=self.first, points=self.targets)

@@ -21,31 +21,48 @@ import numpy as np
 
 from swarmplan.ik import IKProblem, QPSOSettings, SequenceResult, solve_qpso, solve_sequence
 from swarmplan.planner.motions.line_tracking import improve_clearance
-from swarmplan.planner.world import PlanContext
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.stages import Stages
+from swarmplan.planner.world import World
+from swarmplan.scene.plan_section import PlanSettings
+from swarmplan.scene.solver_sections import IKSettings
 from swarmplan.tour import TourResult
 
 RescueCache = dict[int, list[np.ndarray]]
 """Target index → configurations found by the rescue's global solves (reused on re-ordering)."""
 
 
-def solve_in_order(ctx: PlanContext, order: list[int]) -> SequenceResult:
-    """Least-movement IK in ``order`` (no clearance term: :func:`rescue` handles that)."""
-    scene = ctx.scene
-    ik = scene.ik
+def solve_in_order(
+    world: World, ik: IKSettings, seeds: Seeds, order: list[int], stages: Stages | None = None
+) -> SequenceResult:
+    """Least-movement IK in ``order`` (no clearance term: :func:`rescue` handles that).
+
+    Args:
+        world: The cell.
+        ik: ``[ik]``: the solver, its cost and parameters.
+        seeds: The plan's seed tree (stream ``"chain"``).
+        order: Target indices in visiting order.
+        stages: Where the swarm's progress is reported (stage ``ik``), if anywhere.
+    """
+    report = stages.report if stages is not None else None
     return solve_sequence(
-        scene.robot,
-        scene.targets[order],
-        scene.start,
+        world.robot,
+        world.targets[order],
+        world.start,
         ik.solver_settings(),
         ik.cost(),
-        ik.seed + ctx.seed,
+        seeds.seed("chain"),
         indices=order,
-        unit_scale=scene.scale,
-        swarm_progress=lambda k, X: ctx.report("ik", {"target": order[k], "configurations": X}),
+        unit_scale=world.scale,
+        swarm_progress=None
+        if report is None
+        else lambda k, X: report("ik", {"target": order[k], "configurations": X}),
     )
 
 
-def rescue(ctx: PlanContext, sequence: SequenceResult, cache: RescueCache) -> SequenceResult:
+def rescue(
+    world: World, rescue_seeds: int, seeds: Seeds, sequence: SequenceResult, cache: RescueCache
+) -> SequenceResult:
     """Re-solve targets whose configuration is not clear.
 
     First a local self-motion ascent of the clearance (:func:`improve_clearance`); if that is
@@ -53,31 +70,37 @@ def rescue(ctx: PlanContext, sequence: SequenceResult, cache: RescueCache) -> Se
     each polished by the same ascent. The clear solution with least movement wins; if none is
     clear, the clearest one. Global candidates are kept in ``cache`` (target index →
     configurations) so later re-orderings reuse them instead of searching again.
+
+    Args:
+        world: The cell.
+        rescue_seeds: ``[plan] rescue_seeds``: global solves per target.
+        seeds: The plan's seed tree (stream ``("rescue", target, try)``).
+        sequence: The chain's configurations.
+        cache: Global candidates found so far, by target; updated in place.
     """
-    scene, checker, clearance = ctx.scene, ctx.checker, ctx.clearance
-    robot, margin = scene.robot, ctx.link_margin
+    checker, clearance = world.checker, world.clearance
+    robot, margin = world.robot, world.link_margin
     steps = list(sequence.steps)
     changed = False
     already_clear = checker.check_batch(np.array([s.result.q for s in steps]), False).clear
     for k, step in enumerate(steps):
         if step.unreachable or already_clear[k]:
             continue
-        previous = steps[k - 1].result.q if k > 0 else scene.start
+        previous = steps[k - 1].result.q if k > 0 else world.start
         candidates = [improve_clearance(robot, step.result.q, clearance, margin)]
         if not checker.check(candidates[0]).clear and step.index not in cache:
             problem = IKProblem.build(
                 robot,
-                scene.targets[step.index],
+                world.targets[step.index],
                 previous,
-                unit_scale=scene.scale,
+                unit_scale=world.scale,
                 clearance=clearance,
                 clearance_margin=margin,
             )
             found = []
-            for s in range(ctx.settings.rescue_seeds):
-                result = solve_qpso(
-                    problem, QPSOSettings.paper(), 10_000 * (ctx.seed + 1) + 97 * step.index + s
-                )
+            for s in range(rescue_seeds):
+                seed = seeds.seed("rescue", step.index, s)
+                result = solve_qpso(problem, QPSOSettings.paper(), seed)
                 if result.reached:
                     found.append(improve_clearance(robot, result.q, clearance, margin))
             cache[step.index] = found
@@ -90,7 +113,7 @@ def rescue(ctx: PlanContext, sequence: SequenceResult, cache: RescueCache) -> Se
         best = min(candidates, key=key)
         if key(best) >= key(step.result.q):
             continue
-        steps[k], after = _replace_configuration(ctx, steps, k, best, previous)
+        steps[k], after = _replace_configuration(world, steps, k, best, previous)
         if after is not None:
             steps[k + 1] = after
         changed = True
@@ -100,18 +123,17 @@ def rescue(ctx: PlanContext, sequence: SequenceResult, cache: RescueCache) -> Se
     return replace(sequence, steps=tuple(steps), total_movement_deg=total)
 
 
-def _replace_configuration(ctx: PlanContext, steps: list, k: int, q: np.ndarray, previous):
+def _replace_configuration(world: World, steps: list, k: int, q: np.ndarray, previous):
     """Step ``k`` moved to configuration ``q``; and the next step, whose movement starts there."""
-    scene = ctx.scene
     step = steps[k]
-    position = scene.robot.fk(q)
-    error = float(np.linalg.norm(position - scene.targets[step.index]))
+    position = world.robot.fk(q)
+    error = float(np.linalg.norm(position - world.targets[step.index]))
     result = replace(
         step.result,
         q=q,
         position=position,
         error=error,
-        error_unit=error / scene.scale,
+        error_unit=error / world.scale,
         movement=float(np.abs(q - previous).sum()),
     )
     moved = replace(
@@ -130,23 +152,38 @@ def _replace_configuration(ctx: PlanContext, steps: list, k: int, q: np.ndarray,
 
 
 def solve_targets(
-    ctx: PlanContext, tour: TourResult, cache: RescueCache
+    world: World,
+    settings: PlanSettings,
+    ik: IKSettings,
+    seeds: Seeds,
+    tour: TourResult,
+    cache: RescueCache,
+    stages: Stages | None = None,
 ) -> tuple[list[int], SequenceResult]:
     """IK for every target in tour order, in the direction with less movement; then rescue.
+
+    Args:
+        world: The cell.
+        settings: ``[plan]``: ``direction`` and ``rescue_seeds``.
+        ik: ``[ik]``.
+        seeds: The plan's seed tree.
+        tour: The tour.
+        cache: The rescue's global candidates (:func:`rescue`).
+        stages: Where progress is reported.
 
     Returns:
         The visiting order used (the tour, possibly reversed) and its configurations.
     """
     forward = [int(i) for i in tour.order]
     candidates = {"forward": forward}
-    if ctx.scene.tour.closed and len(forward) > 2:
+    if world.closed and len(forward) > 2:
         candidates["reversed"] = [forward[0], *forward[:0:-1]]
-    direction = ctx.settings.direction
+    direction = settings.direction
     wanted = direction if direction in candidates else None
     results = {
-        name: solve_in_order(ctx, order)
+        name: solve_in_order(world, ik, seeds, order, stages)
         for name, order in candidates.items()
         if wanted in (None, name)
     }
     name = min(results, key=lambda k: (len(results[k].unreachable), results[k].total_movement_deg))
-    return candidates[name], rescue(ctx, results[name], cache)
+    return candidates[name], rescue(world, settings.rescue_seeds, seeds, results[name], cache)

@@ -22,30 +22,33 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from swarmplan.collision import DistanceMatrix
 from swarmplan.planner.configurations.sets import ConfigurationSet, configuration_set
-from swarmplan.planner.world import PlanContext, arm_checker, clearance_function
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.world import World
 from swarmplan.scene import Scene
 
 PARALLEL_MIN_TARGETS = 24
 """Fewest targets for which the configuration sets are computed in worker processes."""
 
-_WORKER_CTX: PlanContext | None = None
+_WORKER: tuple[World, Scene, Seeds] | None = None
 
 
-def _start_worker(scene: Scene, matrix: DistanceMatrix, seed: int, filters: list) -> None:
-    global _WORKER_CTX
+def _start_worker(scene: Scene, matrix: DistanceMatrix, seeds: Seeds, filters: list) -> None:
+    global _WORKER
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's to handle
     warnings.filters[:] = filters  # the parent's warning policy (the CLI shows none)
-    checker = arm_checker(scene, n_threads=1)
-    _WORKER_CTX = PlanContext(scene, checker, clearance_function(checker), matrix, seed)
+    _WORKER = (World.from_scene(scene, matrix, n_threads=1), scene, seeds)
 
 
 def _worker_set(index: int) -> ConfigurationSet:
-    assert _WORKER_CTX is not None, "the worker was not started"
-    return configuration_set(_WORKER_CTX, index)
+    assert _WORKER is not None, "the worker was not started"
+    world, scene, seeds = _WORKER
+    return configuration_set(world, scene.plan, scene.ik, seeds, index)
 
 
 def configuration_sets(
-    ctx: PlanContext,
+    world: World,
+    scene: Scene,
+    seeds: Seeds,
     indices: Sequence[int],
     workers: int = 1,
     on_done: Callable[[int, int], None] | None = None,
@@ -53,7 +56,11 @@ def configuration_sets(
     """The configuration sets of ``indices``, in ``workers`` processes where that pays.
 
     Args:
-        ctx: The plan's context (its scene and seed are sent to the workers).
+        world: The cell (built in each worker again from ``scene``: coal objects do not
+            pickle).
+        scene: The scene: what the workers build their world from, and its ``[plan]`` and
+            ``[ik]`` settings.
+        seeds: The plan's seed tree.
         indices: Target indices.
         workers: Processes to use (1: this one).
         on_done: Called as ``on_done(done, total)`` after each set (progress).
@@ -66,7 +73,7 @@ def configuration_sets(
     sets: dict[int, ConfigurationSet] = {}
     if workers <= 1 or total < PARALLEL_MIN_TARGETS:
         for k, i in enumerate(indices):
-            sets[i] = configuration_set(ctx, i)
+            sets[i] = configuration_set(world, scene.plan, scene.ik, seeds, i)
             if on_done is not None:
                 on_done(k + 1, total)
         return sets
@@ -75,7 +82,7 @@ def configuration_sets(
         min(workers, total),
         mp_context=spawn,
         initializer=_start_worker,
-        initargs=(ctx.scene, ctx.matrix, ctx.seed, list(warnings.filters)),
+        initargs=(scene, world.matrix, seeds, list(warnings.filters)),
     ) as pool:
         try:
             futures = {pool.submit(_worker_set, i): i for i in indices}

@@ -38,7 +38,10 @@ import numpy as np
 from swarmplan.ik import IKProblem, QPSOSettings, solve_qpso
 from swarmplan.ik.refine import project_batch
 from swarmplan.planner.motions.line_tracking import improve_clearance
-from swarmplan.planner.world import PlanContext
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.world import World
+from swarmplan.scene.plan_section import PlanSettings
+from swarmplan.scene.solver_sections import IKSettings
 
 DISTINCT_RAD = 0.05
 """Two configurations of a set differ by at least this in some joint [rad] (≈ 2.9°)."""
@@ -117,63 +120,65 @@ def nearest_turns(
     return Q
 
 
-def least_movement_solutions(ctx: PlanContext, index: int, anchors: np.ndarray) -> list[np.ndarray]:
+def least_movement_solutions(
+    world: World, ik: IKSettings, seeds: Seeds, index: int, anchors: np.ndarray, stream: str
+) -> list[np.ndarray]:
     """Least-movement QPSO solutions of target ``index`` from each anchor (reached ones).
 
     QPSO with the paper's cost (the scene's ``[ik]`` cost, the ``fast`` swarm), one solve per
-    anchor, each seeded from the plan's seed, the target and the anchor's position.
+    anchor, each on its own stream ``(stream, index, k)`` of the plan's seed tree.
     """
-    scene, cost = ctx.scene, ctx.scene.ik.cost()
+    cost = ik.cost()
     weights = None if cost.joint_weights is None else np.asarray(cost.joint_weights)
     solver = QPSOSettings.fast()
     found = []
     for k, anchor in enumerate(anchors):
         problem = IKProblem.build(
-            scene.robot,
-            scene.targets[index],
+            world.robot,
+            world.targets[index],
             anchor,
-            unit_scale=scene.scale,
+            unit_scale=world.scale,
             movement_weight=cost.movement_weight,
             movement_norm=cost.movement_norm,
             joint_weights=weights,
             tolerance=cost.tolerance,
         )
-        result = solve_qpso(problem, solver, _seed(ctx, index, k))
+        result = solve_qpso(problem, solver, seeds.seed(stream, index, k))
         if result.reached:
             found.append(result.q)
     return found
 
 
-def _seed(ctx: PlanContext, index: int, k: int) -> int:
-    return int(np.random.SeedSequence([ctx.scene.ik.seed, ctx.seed, index, k]).generate_state(1)[0])
-
-
-def configuration_set(ctx: PlanContext, index: int) -> ConfigurationSet:
+def configuration_set(
+    world: World, settings: PlanSettings, ik: IKSettings, seeds: Seeds, index: int
+) -> ConfigurationSet:
     """The configuration set of target ``index`` (see the module docstring).
 
     Args:
-        ctx: The plan's context.
+        world: The cell.
+        settings: ``[plan]``: ``set_size``, ``set_anchors``, ``set_samples``, ``rescue_seeds``.
+        ik: ``[ik]``: the cost and the position tolerance.
+        seeds: The plan's seed tree (streams ``("set", index, ...)``).
         index: The target's index in the scene.
     """
-    scene, robot, checker = ctx.scene, ctx.robot, ctx.checker
-    settings = ctx.settings
-    target = scene.targets[index]
+    robot, checker = world.robot, world.checker
+    target = world.targets[index]
     lower, upper = robot.lower, robot.upper
-    tolerance = scene.ik.tolerance
-    rng = np.random.default_rng(_seed(ctx, index, 999_999))
-    anchors = np.vstack([scene.start, rng.uniform(lower, upper, (settings.set_anchors, robot.nq))])
-    solutions = least_movement_solutions(ctx, index, anchors)
-    seeds = [rng.uniform(lower, upper, (settings.set_samples, robot.nq))]
+    tolerance = ik.tolerance
+    rng = seeds.rng("set samples", index)
+    anchors = np.vstack([world.start, rng.uniform(lower, upper, (settings.set_anchors, robot.nq))])
+    solutions = least_movement_solutions(world, ik, seeds, index, anchors, "set")
+    starts = [rng.uniform(lower, upper, (settings.set_samples, robot.nq))]
     for q in solutions:
-        seeds.append(q + rng.normal(0.0, PERTURBATION_RAD, (PERTURBATIONS, robot.nq)))
-    projected, error = project_batch(robot, target, np.vstack(seeds), lower, upper)
+        starts.append(q + rng.normal(0.0, PERTURBATION_RAD, (PERTURBATIONS, robot.nq)))
+    projected, error = project_batch(robot, target, np.vstack(starts), lower, upper)
     candidates = (
         np.vstack([*solutions, projected[error <= tolerance]])
         if solutions
         else (projected[error <= tolerance])
     )
     revolute = np.array([kind == "revolute" for kind in robot.joint_kinds])
-    candidates = nearest_turns(candidates, scene.start, lower, upper, revolute)
+    candidates = nearest_turns(candidates, world.start, lower, upper, revolute)
     if not len(candidates):  # unreachable: keep the closest configuration found
         best = int(np.argmin(error))
         q = projected[best][None]
@@ -182,7 +187,9 @@ def configuration_set(ctx: PlanContext, index: int) -> ConfigurationSet:
     check = checker.check_batch(candidates)
     clear = np.flatnonzero(check.clear)
     if not clear.size:
-        rescued = _rescue(ctx, index, candidates, check.min_distance)
+        rescued = _rescue(
+            world, settings.rescue_seeds, seeds, index, candidates, check.min_distance
+        )
         if rescued is not None:
             candidates, check = rescued, checker.check_batch(rescued)
             clear = np.flatnonzero(check.clear)
@@ -198,7 +205,7 @@ def configuration_set(ctx: PlanContext, index: int) -> ConfigurationSet:
             len(candidates),
         )
     Q = candidates[clear]
-    first = int(np.argmin(np.abs(Q - scene.start).sum(axis=1)))
+    first = int(np.argmin(np.abs(Q - world.start).sum(axis=1)))
     keep = spread(Q, first, settings.set_size)
     errors = np.linalg.norm(robot.fk_batch(Q[keep]) - target, axis=1)
     return ConfigurationSet(
@@ -213,30 +220,35 @@ def configuration_set(ctx: PlanContext, index: int) -> ConfigurationSet:
 
 
 def _rescue(
-    ctx: PlanContext, index: int, candidates: np.ndarray, clearances: np.ndarray
+    world: World,
+    rescue_seeds: int,
+    seeds: Seeds,
+    index: int,
+    candidates: np.ndarray,
+    clearances: np.ndarray,
 ) -> np.ndarray | None:
     """Clear configurations for a target whose candidates all collide, or ``None``.
 
     The self-motion ascent of the clearance from the five clearest candidates, then
     ``[plan] rescue_seeds`` paper-preset QPSO solves with the whole-arm clearance penalty.
     """
-    scene, robot, margin = ctx.scene, ctx.robot, ctx.link_margin
+    robot, margin, clearance = world.robot, world.link_margin, world.clearance
     found = [
-        improve_clearance(robot, candidates[k], ctx.clearance, margin)
+        improve_clearance(robot, candidates[k], clearance, margin)
         for k in np.argsort(-clearances)[:5]
     ]
-    if ctx.checker.check_batch(np.array(found), False).clear.any():
+    if world.checker.check_batch(np.array(found), False).clear.any():
         return np.array(found)
     problem = IKProblem.build(
         robot,
-        scene.targets[index],
-        scene.start,
-        unit_scale=scene.scale,
-        clearance=ctx.clearance,
+        world.targets[index],
+        world.start,
+        unit_scale=world.scale,
+        clearance=clearance,
         clearance_margin=margin,
     )
-    for s in range(ctx.settings.rescue_seeds):
-        result = solve_qpso(problem, QPSOSettings.paper(), _seed(ctx, index, 1000 + s))
+    for s in range(rescue_seeds):
+        result = solve_qpso(problem, QPSOSettings.paper(), seeds.seed("set rescue", index, s))
         if result.reached:
-            found.append(improve_clearance(robot, result.q, ctx.clearance, margin))
+            found.append(improve_clearance(robot, result.q, clearance, margin))
     return np.array(found)

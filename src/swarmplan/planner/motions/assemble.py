@@ -24,20 +24,22 @@ from swarmplan.ik import SequenceResult
 from swarmplan.planner.motions.line_tracking import track_line
 from swarmplan.planner.result import Motion, MotionKind
 from swarmplan.planner.selection import START, Selection
-from swarmplan.planner.world import PlanContext
+from swarmplan.planner.stages import Stages
+from swarmplan.planner.world import World
 
 CLEARANCE_BUFFERS = (None, 0.02, 0.06)
 """Tracking attempts per leg (``single`` method): without the clearance push, then with it
 starting this far above ``link_margin`` [m]; the first clear attempt (else the clearest) is kept."""
 
 
-def _point(ctx: PlanContext, stop: int | None, q: np.ndarray) -> np.ndarray:
+def _point(world: World, stop: int | None, q: np.ndarray) -> np.ndarray:
     """Where the end effector is at a stop: the target's point, or at the start configuration."""
-    return ctx.robot.fk(q) if stop is None else ctx.scene.targets[stop]
+    return world.robot.fk(q) if stop is None else world.targets[stop]
 
 
 def checked_motion(
-    ctx: PlanContext,
+    world: World,
+    line_tolerance: float,
     start: int | None,
     end: int | None,
     kind: MotionKind,
@@ -46,23 +48,25 @@ def checked_motion(
     """Check one motion by its kind (see the module docstring) and record what was measured.
 
     Args:
-        ctx: The plan's context.
+        world: The cell.
+        line_tolerance: ``[plan] line_tolerance``: how far the end effector may be from its
+            segment (or target) along a line or reconfigure motion [m].
         start: Target index the motion leaves (``None``: the start configuration).
         end: Target index it reaches (``None``: the start configuration).
         kind: ``"line"``, ``"free"`` or ``"reconfigure"``.
         waypoints: Configurations, shape (M, nq) [rad or m].
     """
     W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    robot, checker = ctx.robot, ctx.checker
+    robot, checker = world.robot, world.checker
     levers = ee_lever_arms(robot)
     arm = checker.motion_clear(W)
     if kind == "free":
         line_error, within = float("nan"), True
         length = ee_path_length(robot, levers, W)
     else:
-        a = _point(ctx, start, W[0])
-        b = a if kind == "reconfigure" else _point(ctx, end, W[-1])
-        ee = ee_path_check(robot, levers, W, a, b, ctx.settings.line_tolerance)
+        a = _point(world, start, W[0])
+        b = a if kind == "reconfigure" else _point(world, end, W[-1])
+        ee = ee_path_check(robot, levers, W, a, b, line_tolerance)
         line_error, within = ee.deviation_bound, ee.within
         if not within:
             line_error = ee.max_deviation
@@ -83,19 +87,31 @@ def checked_motion(
     )
 
 
-def assemble(ctx: PlanContext, selection: Selection) -> tuple[Motion, ...]:
-    """The checked motions of a selection, in execution order (see the module docstring)."""
+def assemble(
+    world: World, line_tolerance: float, selection: Selection, stages: Stages | None = None
+) -> tuple[Motion, ...]:
+    """The checked motions of a selection, in execution order (see the module docstring).
+
+    Args:
+        world: The cell.
+        line_tolerance: ``[plan] line_tolerance`` [m].
+        selection: The chosen configurations and the motions that join them.
+        stages: Where progress is reported (one step per motion).
+    """
     motions: list[Motion] = []
     for k, leg in enumerate(selection.legs):
         start = None if leg.start == START else leg.start
         end = None if leg.end == START else leg.end
-        motions.append(checked_motion(ctx, start, end, leg.kind, leg.motion.waypoints))
-        ctx.report("motions", {"event": "step", "done": k + 1, "total": len(selection.legs)})
+        W = leg.motion.waypoints
+        motions.append(checked_motion(world, line_tolerance, start, end, leg.kind, W))
+        if stages is not None:
+            stages.step("motions", k + 1, len(selection.legs))
     return tuple(motions)
 
 
 def track(
-    ctx: PlanContext,
+    world: World,
+    line_tolerance: float,
     start: int | None,
     end: int,
     q_a: np.ndarray,
@@ -105,14 +121,15 @@ def track(
     """Track one leg (``single`` method); if it collides, again with the clearance push.
 
     Args:
-        ctx: The plan's context.
+        world: The cell.
+        line_tolerance: ``[plan] line_tolerance`` [m].
         start: Target index the leg leaves (``None``: the start configuration).
         end: Target index it reaches.
         q_a: Configuration it leaves [rad or m].
         q_b: Configuration it reaches [rad or m].
         spacing: Largest end-effector step between waypoints [m].
     """
-    robot, checker = ctx.robot, ctx.checker
+    robot, checker = world.robot, world.checker
     best = None
     for buffer in CLEARANCE_BUFFERS:
         tracked = track_line(
@@ -122,11 +139,11 @@ def track(
             robot.fk(q_a),
             robot.fk(q_b),
             spacing,
-            clearance=None if buffer is None else ctx.clearance,
+            clearance=None if buffer is None else world.clearance,
             clearance_margin=checker.link_margin,
             clearance_buffer=buffer or 0.0,
         )
-        motion = checked_motion(ctx, start, end, "line", tracked.waypoints)
+        motion = checked_motion(world, line_tolerance, start, end, "line", tracked.waypoints)
         if best is None or (motion.clear, motion.min_clearance) > (best.clear, best.min_clearance):
             best = motion
         if motion.clear:
@@ -134,20 +151,31 @@ def track(
     return best
 
 
-def plan_motions(ctx: PlanContext, sequence: SequenceResult) -> tuple[Motion, ...]:
-    """Every tracked line of the ``single`` method, in execution order."""
+def plan_motions(
+    world: World, line_tolerance: float, spacing: float, sequence: SequenceResult
+) -> tuple[Motion, ...]:
+    """Every tracked line of the ``single`` method, in execution order.
+
+    Args:
+        world: The cell.
+        line_tolerance: ``[plan] line_tolerance`` [m].
+        spacing: ``[plan] spacing``: largest end-effector step between waypoints [m].
+        sequence: One configuration per target, in visiting order.
+    """
     configs = [s.result.q for s in sequence.steps]
     ends = [s.index for s in sequence.steps]
     legs: list[tuple[int | None, int, np.ndarray, np.ndarray]] = [
-        (None, ends[0], ctx.scene.start, configs[0])
+        (None, ends[0], world.start, configs[0])
     ]
     legs += [(ends[k], ends[k + 1], configs[k], configs[k + 1]) for k in range(len(ends) - 1)]
-    if ctx.scene.tour.closed and len(ends) > 1:
+    if world.closed and len(ends) > 1:
         legs.append((ends[-1], ends[0], configs[-1], configs[0]))
-    return tuple(track(ctx, *leg, ctx.settings.spacing) for leg in legs)
+    return tuple(track(world, line_tolerance, *leg, spacing) for leg in legs)
 
 
-def edge_motion_clear(ctx: PlanContext, sequence: SequenceResult, spacing: float):
+def edge_motion_clear(
+    world: World, line_tolerance: float, sequence: SequenceResult, spacing: float
+):
     """A judge for :func:`~swarmplan.planner.ordering.screen_edges` (``single`` method).
 
     It tells whether the arm follows the edge (i, j) clear between ``sequence``'s configurations
@@ -156,6 +184,6 @@ def edge_motion_clear(ctx: PlanContext, sequence: SequenceResult, spacing: float
     q_at = {s.index: s.result.q for s in sequence.steps}
 
     def edge_clear(i: int, j: int) -> bool:
-        return track(ctx, i, j, q_at[i], q_at[j], spacing).clear
+        return track(world, line_tolerance, i, j, q_at[i], q_at[j], spacing).clear
 
     return edge_clear

@@ -30,7 +30,9 @@ from swarmplan.collision.ee_path import ee_path_length
 from swarmplan.planner.configurations.sets import ConfigurationSet
 from swarmplan.planner.motions.free_motion import FreeMotionSettings, plan_free_motion
 from swarmplan.planner.motions.ladder import Ladder, LadderSettings, LineMotion
-from swarmplan.planner.world import PlanContext
+from swarmplan.planner.seeds import Seeds
+from swarmplan.planner.world import World
+from swarmplan.scene.plan_section import PlanSettings
 
 FREE_PAIRS_TRIED = 3
 """Closest configuration pairs tried by OMPL before a free edge counts as impossible."""
@@ -96,17 +98,26 @@ class EdgeBook:
     """Lazily judged edges of a plan and the motions that realise them.
 
     Args:
-        ctx: The plan's context.
+        world: The cell.
+        settings: ``[plan]``: ``motions``, ``spacing``, ``line_tolerance``, ``free_iterations``.
+        seeds: The plan's seed tree (free motions: stream ``("free", i, j, a, b)``).
         sets: The configuration set of every target.
     """
 
-    def __init__(self, ctx: PlanContext, sets: dict[int, ConfigurationSet]) -> None:
-        self.ctx = ctx
+    def __init__(
+        self,
+        world: World,
+        settings: PlanSettings,
+        seeds: Seeds,
+        sets: dict[int, ConfigurationSet],
+    ) -> None:
+        self.world = world
+        self.settings = settings
+        self.seeds = seeds
         self.sets = sets
         self.edges: dict[tuple[int, int], Edge] = {}
         self.reconfigurations: dict[tuple[int, int, int], LineMotion | None] = {}
-        self.ee_levers = ee_lever_arms(ctx.robot)
-        settings = ctx.settings
+        self.ee_levers = ee_lever_arms(world.robot)
         self.ladder_settings = LadderSettings(
             spacing=max(settings.spacing, 1e-3), tolerance=settings.line_tolerance
         )
@@ -128,7 +139,7 @@ class EdgeBook:
         for target, Q in new.items():
             current = self.sets[target]
             configs, clearances = list(current.configurations), list(current.clearances)
-            check = self.ctx.checker.check_batch(np.atleast_2d(Q))
+            check = self.world.checker.check_batch(np.atleast_2d(Q))
             for q, clear, d in zip(np.atleast_2d(Q), check.clear, check.min_distance, strict=True):
                 if clear and np.min(np.max(np.abs(np.array(configs) - q), axis=1)) >= 1e-9:
                     configs.append(q)
@@ -145,15 +156,15 @@ class EdgeBook:
     # -- checks shared by ladders and free motions ------------------------------------------
     def nodes_clear(self, Q: np.ndarray) -> np.ndarray:
         """Whole-arm booleans of many configurations."""
-        return self.ctx.checker.check_batch(Q, False).clear
+        return self.world.checker.check_batch(Q, False).clear
 
     def path_clear(self, W: np.ndarray) -> tuple[bool, int, float]:
         """Proven whole-arm check of a polyline: clear, first failing segment, clearance bound.
 
         The bound is ``link_margin`` (what is proven; the final motions are measured).
         """
-        clear, segment = self.ctx.checker.motion_is_clear(W)
-        return clear, segment, self.ctx.link_margin
+        clear, segment = self.world.checker.motion_is_clear(W)
+        return clear, segment, self.world.link_margin
 
     # -- judging ------------------------------------------------------------------------------
     def judge(self, i: int, j: int) -> Edge:
@@ -167,13 +178,13 @@ class EdgeBook:
         if not (sa.clear and sb.clear):
             edge.kind, edge.cost = "blocked", np.inf
             return edge
-        ctx = self.ctx
-        segment_blocked = not np.isfinite(ctx.matrix.lengths[a, b])
+        world = self.world
+        segment_blocked = not np.isfinite(world.matrix.lengths[a, b])
         if not segment_blocked and self._ladder(edge).best() is not None:
             edge.kind = "line"
-            edge.cost = float(np.linalg.norm(ctx.scene.targets[b] - ctx.scene.targets[a]))
+            edge.cost = float(np.linalg.norm(world.targets[b] - world.targets[a]))
             return edge
-        if ctx.settings.motions == "line":
+        if self.settings.motions == "line":
             edge.kind, edge.cost = "blocked", np.inf
             return edge
         best = self._first_free(edge)
@@ -184,13 +195,13 @@ class EdgeBook:
     def _ladder(self, edge: Edge) -> Ladder:
         """The edge's ladder on the current sets (built when missing)."""
         if edge.ladder is None:
-            ctx, a, b = self.ctx, edge.i, edge.j
+            world, a, b = self.world, edge.i, edge.j
             edge.ladder = Ladder(
-                ctx.robot,
+                world.robot,
                 self.sets[a].configurations,
                 self.sets[b].configurations,
-                ctx.scene.targets[a],
-                ctx.scene.targets[b],
+                world.targets[a],
+                world.targets[b],
                 self.nodes_clear,
                 self.path_clear,
                 self.ee_levers,
@@ -216,7 +227,7 @@ class EdgeBook:
         ``i = -1`` is the start configuration (``a`` is then ignored).
         """
         if i < 0:
-            return self._free(self.ctx.scene.start, self.sets[j].configurations[b], -1, b, None)
+            return self._free(self.world.start, self.sets[j].configurations[b], -1, b, None)
         key = (min(i, j), max(i, j))
         edge = self.edges.setdefault(key, Edge(*key))
         pair = (a, b) if i < j else (b, a)
@@ -228,14 +239,13 @@ class EdgeBook:
         return motion if motion is None or i < j else motion.reversed()
 
     def _free(self, qa, qb, a: int, b: int, key) -> FreeMotion | None:
-        ctx = self.ctx
-        checker, robot = ctx.checker, ctx.robot
+        world = self.world
+        checker, robot = world.checker, world.robot
         if not (checker.is_clear(qa) and checker.is_clear(qb)):
             return None
         self.free_queries += 1
-        n = len(ctx.scene.targets)
-        words = [ctx.seed, *(key if key is not None else (n, n)), a + 1, b + 1]
-        seed = int(np.random.SeedSequence(words).generate_state(1)[0])
+        n = len(world.targets)
+        seed = self.seeds.seed("free", *(key if key is not None else (n, n)), a + 1, b + 1)
         path = plan_free_motion(
             qa,
             qb,
@@ -255,7 +265,7 @@ class EdgeBook:
             W,
             ee_path_length(robot, self.ee_levers, W),
             float(np.abs(np.diff(W, axis=0)).sum()),
-            ctx.link_margin,
+            world.link_margin,
         )
 
     def line_motion(self, i: int, j: int, a: int, b: int) -> LineMotion | None:
@@ -275,9 +285,9 @@ class EdgeBook:
         """
         key = (t, a, b)
         if key not in self.reconfigurations:
-            Q, p = self.sets[t].configurations, self.ctx.scene.targets[t]
+            Q, p = self.sets[t].configurations, self.world.targets[t]
             ladder = Ladder(
-                self.ctx.robot,
+                self.world.robot,
                 Q[a][None],
                 Q[b][None],
                 p,

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from swarmplan.ik.tables import format_table, table2_csv, table3_csv
+from swarmplan.ik.tables import table2_csv, table3_csv
 from swarmplan.io import strict_json
 from swarmplan.io.files import OutputSet
 from swarmplan.planner.report.trajectory_report import CSV_NAME as TRAJECTORY_CSV
@@ -25,13 +25,11 @@ from swarmplan.planner.report.trajectory_report import PLOT_NAME as TRAJECTORY_P
 from swarmplan.planner.report.trajectory_report import (
     motion_fields,
     plot_trajectory,
-    summary_lines,
     trajectory_csv,
     trajectory_fields,
 )
 from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene
-from swarmplan.tour.lkh import REFERENCE_MISSING
 
 SCHEMA_VERSION = 1
 
@@ -46,7 +44,8 @@ def length_text(scene: Scene, value_m: float) -> str:
     return f"{value_m / scene.scale:.{LENGTH_DECIMALS.get(scene.units, 6)}f}"
 
 
-def _plural(count: int, word: str) -> str:
+def plural(count: int, word: str) -> str:
+    """``"1 target"``, ``"2 targets"``."""
     return f"{count} {word}" + ("" if count == 1 else "s")
 
 
@@ -67,15 +66,84 @@ def _r(values: Any, digits: int = 9) -> Any:
 
 
 def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
-    """The plan as a JSON-ready dict (see the README for the schema)."""
+    """The plan as a JSON-ready dict (see docs/plan-json.md for the schema).
+
+    Args:
+        plan: The plan.
+        out_dir: Where plan.json goes: ``scene_file`` is written relative to it.
+    """
     scene = plan.scene
     robot = scene.robot
     u = scene.to_unit
-    deg = scene.joint_values_to_display
     scene_file = Path(scene.path).resolve()
     if out_dir is not None:
         with contextlib.suppress(ValueError):  # ValueError: another drive
             scene_file = Path(os.path.relpath(scene_file, Path(out_dir).resolve()))
+    data = {
+        "schema": SCHEMA_VERSION,
+        "scene": scene.name,
+        "scene_file": str(scene_file),
+        "unit": scene.units,
+        "robot": {"source": robot.source, "joints": robot.joint_names, "ee_frame": robot.ee_frame},
+        "link_margin": float(u(scene.collision.link_margin)),
+        "line_tolerance": float(u(scene.plan.line_tolerance)),
+        "method": plan.method,
+        "start_deg": _r(scene.joint_values_to_display(scene.start)),
+        "tour": _tour_entry(plan),
+        "targets": _target_entries(plan),
+        "motions": _motion_entries(plan),
+        "total_movement_deg": round(plan.sequence.total_movement_deg, 9),
+        "configurations": {
+            "set_sizes": {str(k): v for k, v in sorted(plan.set_sizes.items())},
+            "movement_deg": _degrees(plan.movement),
+            "greedy_movement_deg": _degrees(plan.greedy_movement),
+        },
+        "ok": plan.ok,
+        "problems": list(plan.problems),
+        "seed": plan.seed,
+        "timings_s": {k: round(v, 4) for k, v in plan.timings.items()},
+    }
+    if plan.trajectory is not None:
+        data["cycle_time_s"] = round(plan.trajectory.cycle_time_s, 9)
+        data["trajectory"] = trajectory_fields(plan)
+        # wall times stay with the other wall times: everything else is the same for the same seed
+        data["timings_s"]["trajectory_compute"] = round(plan.trajectory.compute_time_s, 4)
+        data["timings_s"]["trajectory_check"] = round(plan.trajectory.check_time_s, 4)
+    return data
+
+
+def _optional_length(scene: Scene, value_m: float | None) -> float | None:
+    return None if value_m is None else float(scene.to_unit(value_m))
+
+
+def _tour_entry(plan: Plan) -> dict:
+    """plan.json's ``tour``: the order, its lengths and optima, the judged edges."""
+    scene = plan.scene
+    u = scene.to_unit
+    return {
+        "order": list(plan.order),
+        "length": float(u(plan.tour_length)),
+        "ordering_length": _finite(u(plan.ordering_length)),
+        "closed": scene.closed,
+        "optimal_length": _optional_length(scene, plan.optimal_length),
+        "segment_optimal_length": _optional_length(scene, plan.segment_optimal_length),
+        "reference_length": _optional_length(scene, plan.reference_length),
+        "reference_gap": reference_gap(plan),
+        "arm_blocked": [list(e) for e in plan.arm_blocked],
+        "edges": {
+            kind: sorted([i, j] for (i, j), k in plan.edge_kinds.items() if k == kind)
+            for kind in ("line", "free", "blocked")
+        },
+        "solver": plan.tour.solver,
+        "reversed": plan.reversed,
+        "history": _r(u(plan.tour.history), 6),
+    }
+
+
+def _target_entries(plan: Plan) -> list[dict]:
+    """plan.json's ``targets``, in visiting order."""
+    scene = plan.scene
+    u, deg = scene.to_unit, scene.joint_values_to_display
     targets = []
     for step, d, clear in zip(
         plan.sequence.steps, plan.target_clearance, plan.target_clear, strict=True
@@ -95,7 +163,14 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
                 "clear": bool(clear),
             }
         )
-    factors = robot.display_factors(scene.scale)
+    return targets
+
+
+def _motion_entries(plan: Plan) -> list[dict]:
+    """plan.json's ``motions``, in execution order (with their timing, when timed)."""
+    scene = plan.scene
+    u, deg = scene.to_unit, scene.joint_values_to_display
+    factors = scene.robot.display_factors(scene.scale)
     motions = []
     for m in plan.motions:
         c = m.collision
@@ -129,60 +204,7 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
     if plan.trajectory is not None:
         for entry, timing in zip(motions, plan.trajectory.motions, strict=True):
             entry.update(motion_fields(plan, timing))
-    data = {
-        "schema": SCHEMA_VERSION,
-        "scene": scene.name,
-        "scene_file": str(scene_file),
-        "unit": scene.units,
-        "robot": {"source": robot.source, "joints": robot.joint_names, "ee_frame": robot.ee_frame},
-        "link_margin": float(u(scene.collision.link_margin)),
-        "line_tolerance": float(u(scene.plan.line_tolerance)),
-        "method": plan.method,
-        "start_deg": _r(deg(scene.start)),
-        "tour": {
-            "order": list(plan.order),
-            "length": float(u(plan.tour_length)),
-            "ordering_length": _finite(u(plan.ordering_length)),
-            "closed": scene.closed,
-            "optimal_length": None
-            if plan.optimal_length is None
-            else float(u(plan.optimal_length)),
-            "segment_optimal_length": None
-            if plan.segment_optimal_length is None
-            else float(u(plan.segment_optimal_length)),
-            "reference_length": None
-            if plan.reference_length is None
-            else float(u(plan.reference_length)),
-            "reference_gap": _reference_gap(plan),
-            "arm_blocked": [list(e) for e in plan.arm_blocked],
-            "edges": {
-                kind: sorted([i, j] for (i, j), k in plan.edge_kinds.items() if k == kind)
-                for kind in ("line", "free", "blocked")
-            },
-            "solver": plan.tour.solver,
-            "reversed": plan.reversed,
-            "history": _r(u(plan.tour.history), 6),
-        },
-        "targets": targets,
-        "motions": motions,
-        "total_movement_deg": round(plan.sequence.total_movement_deg, 9),
-        "configurations": {
-            "set_sizes": {str(k): v for k, v in sorted(plan.set_sizes.items())},
-            "movement_deg": _degrees(plan.movement),
-            "greedy_movement_deg": _degrees(plan.greedy_movement),
-        },
-        "ok": plan.ok,
-        "problems": list(plan.problems),
-        "seed": plan.seed,
-        "timings_s": {k: round(v, 4) for k, v in plan.timings.items()},
-    }
-    if plan.trajectory is not None:
-        data["cycle_time_s"] = round(plan.trajectory.cycle_time_s, 9)
-        data["trajectory"] = trajectory_fields(plan)
-        # wall times stay with the other wall times: everything else is the same for the same seed
-        data["timings_s"]["trajectory_compute"] = round(plan.trajectory.compute_time_s, 4)
-        data["timings_s"]["trajectory_check"] = round(plan.trajectory.check_time_s, 4)
-    return data
+    return motions
 
 
 def _plot_order(plan: Plan, path: Path) -> None:
@@ -283,7 +305,7 @@ def write_plan(plan: Plan, out_dir: str | Path) -> dict[str, Path]:
     return paths
 
 
-def _reference_gap(plan: Plan) -> float | None:
+def reference_gap(plan: Plan) -> float | None:
     """The ordering's length over LKH's on the same costs, minus one (``None``: no reference)."""
     if plan.reference_length is None or plan.ordering_length is None:
         return None
@@ -291,98 +313,3 @@ def _reference_gap(plan: Plan) -> float | None:
         return 0.0
     gap = plan.ordering_length / plan.reference_length - 1.0
     return 0.0 if abs(gap) < 1e-12 else float(gap)
-
-
-def summary(plan: Plan, paths: dict[str, Path]) -> str:
-    """The terminal summary of a plan: tour, per-target table, per-motion table, timings."""
-    scene = plan.scene
-    u, unit = scene.to_unit, scene.units
-    lines = [
-        f"scene {scene.name!r}: {_plural(len(plan.order), 'target')}, robot {scene.robot.source}, "
-        f"method {plan.method}"
-    ]
-    length = plan.tour_length
-    tour = f"tour ({plan.tour.solver}): {u(length):.4f} {unit} of end-effector path"
-    lines.append(
-        tour + f"; order {' '.join(map(str, plan.order))}" + (" (closed)" if scene.closed else "")
-    )
-    ordering = plan.tour.length
-    priced = "  ordering's cost (line edges: segment length; free: a free motion's path) "
-    priced += f"{u(ordering):.4f} {unit}"
-    if plan.optimal_length is not None:
-        optimum = plan.optimal_length
-        gap = (ordering / optimum - 1) * 100 if optimum > 0 else 0.0
-        lines.append(priced + f", exact optimum {u(optimum):.4f} {unit} (gap {gap:.3f} %)")
-    elif plan.reference_length is not None:
-        gap = 100 * (_reference_gap(plan) or 0.0)
-        lines.append(
-            priced + f", LKH-3 reference {u(plan.reference_length):.4f} {unit} (gap {gap:.3f} %)"
-        )
-    elif plan.method == "sets":
-        lines.append(priced + f"; no reference length: {REFERENCE_MISSING}")
-    if plan.edge_kinds:
-        count = {k: sum(v == k for v in plan.edge_kinds.values()) for k in ("line", "free")}
-        lines.append(
-            f"edges judged: {count['line']} line, {count['free']} free (no line motion of the "
-            f"whole arm); blocked {len(plan.edge_kinds) - count['line'] - count['free']}"
-        )
-    if plan.arm_blocked and plan.method == "single":
-        edges = " ".join(f"{i}-{j}" for i, j in plan.arm_blocked)
-        lines.append(
-            f"{_plural(len(plan.arm_blocked), 'edge')} blocked for the whole arm (its links "
-            f"cannot follow their straight segment clear of the obstacles): {edges}"
-        )
-    if plan.segment_optimal_length is not None:
-        lines.append(
-            f"  (optimum with end-effector segments only, the paper's rule: "
-            f"{u(plan.segment_optimal_length):.4f} {unit})"
-        )
-    rows = []
-    for k, (step, d, clear) in enumerate(
-        zip(plan.sequence.steps, plan.target_clearance, plan.target_clear, strict=True)
-    ):
-        r = step.result
-        rows.append(
-            [
-                k + 1,
-                step.index,
-                f"{u(r.error):.2e}",
-                f"{step.movement_deg:.3f}",
-                length_text(scene, d) if np.isfinite(d) else "-",
-                "yes" if clear else "NO",
-                "UNREACHABLE" if step.unreachable else "",
-            ]
-        )
-    headers = ["#", "target", f"error [{unit}]", "movement [deg]", f"clearance [{unit}]"]
-    lines.append(format_table([*headers, "clear", ""], rows))
-    movement = f"total movement {plan.sequence.total_movement_deg:.3f} deg between targets"
-    if plan.movement is not None:
-        movement += f"; joint path of the motions {np.rad2deg(plan.movement):.1f} deg"
-        if plan.greedy_movement is not None:
-            movement += f" (greedy choice {np.rad2deg(plan.greedy_movement):.1f} deg)"
-    lines.append(movement)
-    mrows = [
-        [
-            "start" if m.start is None else m.start,
-            "start" if m.end is None else m.end,
-            m.kind,
-            len(m.waypoints),
-            length_text(scene, m.ee_path_length),
-            length_text(scene, m.clearance_bound) if np.isfinite(m.clearance_bound) else "-",
-            "-" if m.kind == "free" else f"{u(m.line_error):.1e}",
-            "yes" if m.clear else "NO",
-        ]
-        for m in plan.motions
-    ]
-    headers = ["from", "to", "kind", "waypoints", f"EE path [{unit}]", f"clearance [{unit}]"]
-    headers += [f"line error [{unit}]", "clear"]
-    if plan.trajectory is not None:
-        headers += ["time [s]", "timing"]
-        for row, timing in zip(mrows, plan.trajectory.motions, strict=True):
-            row += [f"{timing.duration_s:.3f}", timing.method]
-    lines.append(format_table(headers, mrows))
-    if plan.trajectory is not None:
-        lines += summary_lines(plan.trajectory, len(plan.order))
-    lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
-    lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
-    return "\n".join(lines)

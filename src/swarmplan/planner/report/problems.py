@@ -17,7 +17,7 @@ from swarmplan.planner.result import Motion
 from swarmplan.scene import Scene
 
 if TYPE_CHECKING:
-    from swarmplan.planner.world import PlanContext
+    from swarmplan.planner.world import World
 
 
 def _unit(scene: Scene, value_m: float) -> str:
@@ -53,7 +53,8 @@ def motion_problem(scene: Scene, m: Motion, link_margin: float, tolerance: float
 
 
 def find_problems(
-    ctx: PlanContext,
+    scene: Scene,
+    world: World,
     sequence: SequenceResult,
     target_check: ConfigsCheck,
     motions: Iterable[Motion],
@@ -61,9 +62,10 @@ def find_problems(
     """Why a plan is not complete and clear, one line per problem.
 
     A line per unreachable target, per target that is not clear (naming the closest link and
-    obstacle, or the self-collision) and per motion that fails its kind's check.
+    obstacle, or the self-collision) and per motion that fails its kind's check; lengths in
+    the scene's unit, ``[plan] line_tolerance`` from the scene.
     """
-    scene, checker = ctx.scene, ctx.checker
+    checker = world.checker
     out = []
     problem = start_problem(scene, checker)
     if problem is not None:  # say so first: every motion from it fails, not target 0's fault
@@ -79,7 +81,7 @@ def find_problems(
             what = _not_clear(scene, check, checker.link_margin, clearest=True)
             out.append(f"target {sequence.steps[k].index}: {what}")
     for m in motions:
-        line = motion_problem(scene, m, checker.link_margin, ctx.settings.line_tolerance)
+        line = motion_problem(scene, m, checker.link_margin, scene.plan.line_tolerance)
         if line is not None:
             out.append(line)
     return tuple(out)
