@@ -26,7 +26,7 @@ from swarmplan.planner.seeds import Seeds
 from swarmplan.planner.stages import Stages
 from swarmplan.planner.world import World
 from swarmplan.scene import Scene
-from swarmplan.tour import solve_exact
+from swarmplan.tour import TourProblem, solve_exact
 
 SCREEN_SPACING = 5e-3
 """Smallest end-effector step when screening edges [m] (the check itself samples densely)."""
@@ -65,10 +65,7 @@ def plan_single(
             repair_notes.append(f"no tour avoids every edge the arm cannot follow ({exc})")
             break
         stages.report("order", {"event": "tour", "order": [int(i) for i in tour.order]})
-        optimal = None
-        if world.exact_ok:
-            with stages.stage("exact_order"):
-                optimal = solve_exact(problem).length
+        optimal = _optimum(world, problem, stages)
         if repair == 0:
             segment_optimum = optimal
         with stages.stage("ik"):
@@ -114,6 +111,14 @@ def plan_single(
         method="single",
         ordering_length=tour.length,
     )
+
+
+def _optimum(world: World, problem: TourProblem, stages: Stages) -> float | None:
+    """The exact optimum of ``problem`` [m] when the exact solver can run, else ``None``."""
+    if not world.exact_ok:
+        return None
+    with stages.stage("exact_order"):
+        return solve_exact(problem).length
 
 
 def _arm_blocked(
