@@ -83,7 +83,7 @@ def edge_book(cell: Cell, motions: str) -> EdgeBook:
     settings = replace(cell.scene.plan, motions=motions)
     book = EdgeBook(cell.world, settings, Seeds(run=3), singleton_sets(cell.world, cell.Q))
     # fewer random shortcuts than the planner's 30 (each is a whole-arm motion check): the same
-    # checks, a quarter of the time
+    # checks in about half the time
     book.free_settings = replace(book.free_settings, shortcut_attempts=SHORTCUTS)
     return book
 

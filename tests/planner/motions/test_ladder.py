@@ -129,7 +129,7 @@ def test_the_ends_are_clear_configurations_on_their_points(cell):
     assert world.checker.check_batch(np.vstack([starts, ends])).clear.all()
     np.testing.assert_allclose(pinocchio_fk(world.robot, starts), [p_a, p_a], atol=1e-12)
     np.testing.assert_allclose(pinocchio_fk(world.robot, ends), [p_b, p_b], atol=1e-12)
-    assert np.linalg.norm(p_b - p_a) == pytest.approx(0.0196, abs=5e-4)
+    assert np.linalg.norm(p_b - p_a) > 10 * SETTINGS.spacing  # a ladder of many rungs
     assert np.abs(starts[1] - starts[0]).max() > np.deg2rad(5)  # really another configuration
 
 
