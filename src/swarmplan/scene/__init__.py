@@ -1,7 +1,9 @@
 """The scene layer: the TOML schema, its units and sections, and the validated :class:`Scene`.
 
 :func:`load_scene` reads a file once, validates it (one line naming the file and the field on
-any problem) and converts it to SI. Nothing below this package (``collision/``, ``tour/``,
+any problem) and converts it to SI; :meth:`Scene.build` makes the same scene from Python values
+(:mod:`~swarmplan.scene.tables` writes them as the table a file would hold, and the same code
+validates it). Nothing below this package (``collision/``, ``tour/``,
 ``ik/``) imports it; :mod:`swarmplan.planner.setup` turns a scene into their inputs.
 """
 

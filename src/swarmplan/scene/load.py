@@ -3,7 +3,9 @@
 The file's ``units`` (``mm``, ``cm`` or ``m``) applies to every length in it; angles are degrees.
 Everything is converted to SI once, here; :attr:`Scene.scale` converts back for output.
 Every problem is reported as one :class:`~swarmplan.errors.SceneError` line naming the file and
-the field. See ``scenes/paper.toml`` for a complete example and the README for the schema.
+the field. See ``scenes/paper.toml`` for a complete example and ``docs/scenes.md`` for the schema.
+:meth:`Scene.build` makes the same scene in Python: it writes its arguments as the table a file
+would hold and validates that with the same code (:func:`scene_from_table`).
 
 The settings sections are parsed into typed, frozen fields of :class:`Scene`, with their
 defaults when a section is absent: ``[tour]``, ``[collision]`` and the ``[robot]`` joint limits by
@@ -13,18 +15,22 @@ defaults when a section is absent: ``[tour]``, ``[collision]`` and the ``[robot]
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from swarmplan.errors import RobotError, SceneError
 from swarmplan.robot import Robot, joint_unit_factor
 from swarmplan.scene.fields import Fields, read_toml
+from swarmplan.scene.geometry_sections import parse_obstacle, parse_targets
 from swarmplan.scene.plan_section import PlanSettings, parse_plan
-from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
+from swarmplan.scene.shapes import Obstacle
 from swarmplan.scene.solver_sections import IKSettings, OrderSettings, parse_ik, parse_order
+from swarmplan.scene.tables import BUILD_FILE, robot_table, scene_table
 from swarmplan.scene.task_sections import (
     CollisionSettings,
     JointLimitSettings,
@@ -34,8 +40,6 @@ from swarmplan.scene.task_sections import (
     parse_tour,
 )
 from swarmplan.scene.units import METRES_PER_UNIT
-
-OBSTACLE_TYPES = ("box", "cylinder", "mesh", "sphere")
 
 
 @dataclass(frozen=True)
@@ -75,6 +79,90 @@ class Scene:
     plan: PlanSettings = field(default_factory=PlanSettings)
     joint_limits: JointLimitSettings = field(default_factory=JointLimitSettings)
 
+    @classmethod
+    def build(
+        cls,
+        *,
+        robot: Robot | str | Path,
+        targets: ArrayLike,
+        start: ArrayLike,
+        obstacles: Iterable[Obstacle] = (),
+        units: str = "mm",
+        name: str = "scene",
+        ee_frame: str | None = None,
+        locked: Mapping[str, float] | None = None,
+        max_velocity: float | ArrayLike | None = None,
+        max_acceleration: float | ArrayLike | None = None,
+        tour: TourSettings | Mapping[str, Any] | None = None,
+        collision: CollisionSettings | Mapping[str, Any] | None = None,
+        order: OrderSettings | Mapping[str, Any] | None = None,
+        ik: IKSettings | Mapping[str, Any] | None = None,
+        plan: PlanSettings | Mapping[str, Any] | None = None,
+    ) -> Scene:
+        """Build a validated scene in Python, without a file.
+
+        The arguments are written as the table a scene file would hold and validated by the
+        same code as :func:`load_scene` (:mod:`swarmplan.scene.tables`), so a built scene and
+        the file that says the same are the same scene. Fields are named as in the file
+        (``robot.start[2]``, ``obstacles[1].radius``, ``targets.points[4]``; see
+        ``docs/scenes.md``). Example::
+
+            scene = Scene.build(
+                robot="ur5", ee_frame="tool0", units="m", start=[0, -90, 90, -90, -90, 0],
+                obstacles=[Box("table", center=[0.5, 0, -0.05], size=[0.6, 1.0, 0.1])],
+                targets=[[0.35, -0.3, 0.15], [0.5, -0.35, 0.25], [0.65, -0.25, 0.15]],
+                collision={"margin": 0.01, "link_margin": 0.01},
+            )
+
+        Args:
+            robot: A :class:`~swarmplan.robot.Robot` (used as it is), or its source: an
+                example-robot-data name (``"ur5"``, ``"panda"``), a URDF path or a DH table
+                path (``.toml``); relative paths start from the current directory.
+            targets: Target points, shape (n, 3) [units].
+            start: Start configuration, one value per moving joint [deg, or units for a
+                prismatic joint].
+            obstacles: :class:`Box`, :class:`Cylinder`, :class:`Sphere` and :class:`Mesh`
+                shapes with their lengths in ``units`` (angles ``rpy`` in radians).
+            units: The length unit of every length given: ``mm``, ``cm`` or ``m``.
+            name: The scene's name (plan.json's ``scene``; ``out/<name>`` by default).
+            ee_frame: The end-effector frame (default: the source's last frame; a given
+                robot's own).
+            locked: Joint name → value held fixed [deg, or units]; replaces a given robot's.
+            max_velocity: Joint speed limit, one for all or one per moving joint [deg/s, or
+                units/s] (default: the URDF's).
+            max_acceleration: Joint acceleration limit, likewise [deg/s², or units/s²]
+                (default: twice the speed limit per second).
+            tour: ``[tour]``, as a settings object (SI) or a mapping of the file's keys.
+            collision: ``[collision]``, likewise (a mapping's lengths in ``units``).
+            order: ``[order]``, likewise.
+            ik: ``[ik]``, likewise.
+            plan: ``[plan]``, likewise (a mapping's lengths in ``units``, angles in degrees).
+
+        Returns:
+            The scene in SI units; its :attr:`path` is ``<Scene.build>`` (there is no file).
+
+        Raises:
+            SceneError: One line naming the field of the first problem found.
+        """
+        robot_keys, given = robot_table(robot)
+        optional = {
+            "ee_frame": ee_frame,
+            "locked": locked,
+            "max_velocity": max_velocity,
+            "max_acceleration": max_acceleration,
+        }
+        robot_keys |= {"start": start} | {k: v for k, v in optional.items() if v is not None}
+        sections = {"tour": tour, "collision": collision, "order": order, "ik": ik, "plan": plan}
+        table = scene_table(
+            robot=robot_keys,
+            obstacles=obstacles,
+            targets=targets,
+            units=units,
+            name=name,
+            sections=sections,
+        )
+        return scene_from_table(Fields(table, BUILD_FILE), Path.cwd(), Path(BUILD_FILE), given)
+
     @property
     def closed(self) -> bool:
         """Whether the tour returns to its first target (``tour.closed``)."""
@@ -95,8 +183,36 @@ class Scene:
 
 
 def _load_robot(
-    section: Fields, base: Path, scale: float
+    section: Fields, base: Path, scale: float, given: Robot | None = None
 ) -> tuple[Robot, np.ndarray, JointLimitSettings]:
+    """The robot, its start [SI] and joint limits from ``[robot]`` (``given``: already built)."""
+    kind = None if given is not None else _robot_source_key(section)
+    ee_frame = section.string("ee_frame", None) if section.has("ee_frame") else None
+    locked_fields = section.sub("locked")
+    locked_raw = {k: locked_fields.number(k) for k in list(locked_fields.table)}
+    probe = given if given is not None else _robot_probe(section, kind, base)
+    locked = _locked_values(locked_fields, locked_raw, probe, scale)
+    if given is not None and ee_frame is None and not locked:
+        robot = given  # a built robot as it is: its own frame and locked joints
+    else:
+        if given is not None and ee_frame is None:
+            ee_frame = given.ee_frame
+        try:
+            robot = probe.rebuild(ee_frame, locked)
+        except RobotError as exc:
+            key = "ee_frame" if "frame" in exc.message else "locked"
+            raise section.fail(key, exc.message, exc.choices) from None
+    try:
+        robot.require_moving_joints()
+    except RobotError as exc:
+        raise section.fail("ee_frame" if section.has("ee_frame") else kind, exc.message) from None
+    start = _start(section, robot, scale)
+    limits = parse_joint_limits(section, robot.si_factors(scale), robot.joint_names)
+    section.finish()
+    return robot, start, limits
+
+
+def _robot_source_key(section: Fields) -> str:
     sources = [k for k in ("urdf", "example_robot_data", "dh") if section.has(k)]
     if len(sources) != 1:
         raise section.fail(
@@ -104,31 +220,38 @@ def _load_robot(
             "give exactly one of urdf, example_robot_data or dh"
             + (f" (found {', '.join(sources)})" if sources else ""),
         )
-    kind = sources[0]
-    ee_frame = section.string("ee_frame", None) if section.has("ee_frame") else None
-    locked_fields = section.sub("locked")
-    locked_raw = {k: locked_fields.number(k) for k in list(locked_fields.table)}
+    return sources[0]
+
+
+def _robot_probe(section: Fields, kind: str, base: Path) -> Robot:
+    """The robot of ``[robot]``'s source, before its frame and locked joints are applied."""
     try:
         if kind == "urdf":
             path = section.path_value("urdf", base)
             if not path.is_file():
                 raise section.fail("urdf", f"URDF file not found: {path}")
-            probe = Robot.from_urdf(path)
-        elif kind == "dh":
+            return Robot.from_urdf(path)
+        if kind == "dh":
             path = section.path_value("dh", base)
             if not path.is_file():
                 raise section.fail("dh", f"DH table file not found: {path}")
-            probe = Robot.from_dh(path)
-        else:
-            probe = Robot.from_example_robot_data(section.string("example_robot_data"))
+            return Robot.from_dh(path)
+        return Robot.from_example_robot_data(section.string("example_robot_data"))
     except SceneError:
         raise
     except RobotError as exc:
         if exc.file is not None:  # the robot's own file (a DH table, a URDF) and its field
             raise
         raise section.fail(kind, exc.message, exc.choices) from None
-    # Locked values are degrees (revolute) or the file's unit (prismatic): convert per joint,
-    # and keep them within the joint's limits like the start.
+
+
+def _locked_values(
+    locked_fields: Fields, locked_raw: dict[str, float], probe: Robot, scale: float
+) -> dict[str, float]:
+    """``locked``'s values [SI], each within its joint's limits like the start.
+
+    Locked values are degrees (revolute) or the file's unit (prismatic): converted per joint.
+    """
     full_kinds = probe.full_joint_kinds()
     full_limits = probe.full_joint_limits()
     locked = {}
@@ -145,15 +268,11 @@ def _load_robot(
                     f"{value:g} {unit} is outside the limits of joint {name!r} "
                     f"[{lo / factor:g}, {hi / factor:g}] {unit}",
                 )
-    try:
-        robot = probe.rebuild(ee_frame, locked)
-    except RobotError as exc:
-        key = "ee_frame" if "frame" in exc.message else "locked"
-        raise section.fail(key, exc.message, exc.choices) from None
-    try:
-        robot.require_moving_joints()
-    except RobotError as exc:
-        raise section.fail("ee_frame" if section.has("ee_frame") else kind, exc.message) from None
+    return locked
+
+
+def _start(section: Fields, robot: Robot, scale: float) -> np.ndarray:
+    """``start`` [SI]: one value per moving joint, each within its limits."""
     start_file = section.vector("start", robot.nq)
     factors = robot.si_factors(scale)  # file value → SI
     start = start_file * factors
@@ -167,72 +286,11 @@ def _load_robot(
                 f"{start_file[i]:g} {unit} is outside joint {robot.joint_names[i]!r}'s limits "
                 f"[{lo / f:g}, {hi / f:g}] {unit}",
             )
-    limits = parse_joint_limits(section, factors, robot.joint_names)
-    section.finish()
-    return robot, start, limits
+    return start
 
 
 def _unit_name(scale: float) -> str:
     return next((name for name, size in METRES_PER_UNIT.items() if size == scale), "file units")
-
-
-def _obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
-    kind = item.string("type", choices=OBSTACLE_TYPES)
-    name = item.string("name", f"obstacles[{index}]")
-    if kind == "cylinder":
-        center = item.length_vector("center", s, 2)
-        radius = item.length("radius", s, positive=True)
-        z = item.length_vector("z", s, 2)
-        if not z[0] < z[1]:
-            got = (z / s).tolist()
-            raise item.fail("z", f"expected [bottom, top] with bottom < top, got {got}")
-        shape: Obstacle = Cylinder(name, center, radius, float(z[0]), float(z[1]))
-    elif kind == "box":
-        center = item.length_vector("center", s, 3)
-        size = item.length_vector("size", s, 3) / s
-        if np.any(size <= 0):
-            raise item.fail("size", f"expected 3 positive edge lengths, got {size.tolist()}")
-        rpy = np.deg2rad(_angles(item, "rpy_deg"))
-        shape = Box(name, center, size * s, rpy)
-    elif kind == "sphere":
-        center = item.length_vector("center", s, 3)
-        radius = item.length("radius", s, positive=True)
-        shape = Sphere(name, center, radius)
-    else:
-        path = item.path_value("file", base)
-        if not path.is_file():
-            raise item.fail("file", f"mesh file not found: {path}")
-        scale = item.number("scale", 1.0, positive=True, maximum=1e6) * s
-        position = item.length_vector("position", s, 3, [0.0, 0.0, 0.0])
-        rpy = np.deg2rad(_angles(item, "rpy_deg"))
-        shape = Mesh(name, path, scale, position, rpy)
-    item.finish()
-    return shape
-
-
-def _angles(item: Fields, key: str) -> np.ndarray:
-    """Three angles [deg], each within ±1e6 deg (beyond, cos and sin lose every digit)."""
-    values = item.vector(key, 3, [0.0, 0.0, 0.0])
-    for i, v in enumerate(values):
-        if abs(v) > 1e6:
-            raise item.fail(f"{key}[{i}]", f"expected an angle within ±1e6 deg, got {v:g}")
-    return values
-
-
-def _targets(fields: Fields, s: float) -> np.ndarray:
-    """``[targets] points`` in metres; the same point twice is refused (a tour visits once)."""
-    targets = fields.length_matrix("points", s, 3)
-    seen: dict[tuple[float, ...], int] = {}
-    for i, p in enumerate(targets):
-        key = tuple(np.round(p, 12).tolist())
-        if key in seen:
-            raise fields.fail(
-                f"points[{i}]",
-                f"the same point as points[{seen[key]}]; list each target once",
-            )
-        seen[key] = i
-    fields.finish()
-    return targets
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -248,15 +306,31 @@ def load_scene(path: str | Path) -> Scene:
         SceneError: One line naming the file and field of the first problem found.
     """
     path = Path(path)
-    top = Fields(read_toml(path), str(path))
-    base = path.parent
+    return scene_from_table(Fields(read_toml(path), str(path)), path.parent, path)
+
+
+def scene_from_table(top: Fields, base: Path, path: Path, robot: Robot | None = None) -> Scene:
+    """Validate a scene's top-level table (a file's, or :meth:`Scene.build`'s) into a Scene.
+
+    Args:
+        top: The table, with the file its messages name.
+        base: The folder relative paths in it start from.
+        path: The scene file (:attr:`Scene.path`).
+        robot: An already built robot; ``[robot]`` then holds no source.
+
+    Raises:
+        SceneError: One line naming the file and field of the first problem found.
+    """
     name = top.string("name", path.stem)
     units = top.string("units", choices=METRES_PER_UNIT)
     s = METRES_PER_UNIT[units]
     robot_hint = 'urdf = "arm.urdf", example_robot_data = "ur5" or dh = "arm.toml", and start'
-    robot, start, joint_limits = _load_robot(top.sub("robot", None, hint=robot_hint), base, s)
-    obstacles = tuple(_obstacle(item, i, base, s) for i, item in enumerate(top.subs("obstacles")))
-    targets = _targets(top.sub("targets", None, hint="points = [[x, y, z], ...]"), s)
+    robot_section = top.sub("robot", None, hint=robot_hint)
+    robot, start, joint_limits = _load_robot(robot_section, base, s, robot)
+    obstacles = tuple(
+        parse_obstacle(item, i, base, s) for i, item in enumerate(top.subs("obstacles"))
+    )
+    targets = parse_targets(top.sub("targets", None, hint="points = [[x, y, z], ...]"), s)
     tour = parse_tour(top.sub("tour"), len(targets))
     collision = parse_collision(top.sub("collision"), s)
     order = parse_order(top.sub("order"), len(targets))

@@ -8,11 +8,14 @@ Conventions (the collision checks and the viewer both build from these, so they 
   convention ``R = Rz(yaw) Ry(pitch) Rx(roll)``).
 - A mesh is read with trimesh and scaled to metres in its own frame, then placed at
   ``position``/``rpy``.
+
+A loaded scene's shapes are in metres. Given to :meth:`swarmplan.scene.Scene.build`, the same
+classes take their lengths in the unit the scene is built in (``units="mm"``: millimetres).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -53,13 +56,13 @@ class Box:
         name: Label used in messages.
         center: Centre [m].
         size: Full edge lengths along its local x, y, z [m].
-        rpy: Roll, pitch, yaw of its local axes [rad].
+        rpy: Roll, pitch, yaw of its local axes [rad] (default: axis-aligned).
     """
 
     name: str
     center: np.ndarray
     size: np.ndarray
-    rpy: np.ndarray
+    rpy: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 @dataclass(frozen=True)
@@ -84,16 +87,17 @@ class Mesh:
     Attributes:
         name: Label used in messages.
         file: Mesh file path.
-        scale: Metres per mesh-file unit (the scene's unit times the scene's ``scale``).
-        position: Translation of the mesh origin [m].
-        rpy: Roll, pitch, yaw of the mesh axes [rad].
+        scale: Metres per mesh-file unit (the scene's unit times the scene's ``scale``; for
+            :meth:`~swarmplan.scene.Scene.build`, scene units per mesh-file unit, default 1).
+        position: Translation of the mesh origin [m] (default: the world origin).
+        rpy: Roll, pitch, yaw of the mesh axes [rad] (default: the world's axes).
     """
 
     name: str
     file: Path
-    scale: float
-    position: np.ndarray
-    rpy: np.ndarray
+    scale: float = 1.0
+    position: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rpy: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
 
 Obstacle = Cylinder | Box | Sphere | Mesh
