@@ -104,15 +104,8 @@ class Scene:
         The arguments are written as the table a scene file would hold and validated by the
         same code as :func:`load_scene` (:mod:`swarmplan.scene.tables`), so a built scene and
         the file that says the same are the same scene. Fields are named as in the file
-        (``robot.start[2]``, ``obstacles[1].radius``, ``targets.points[4]``; see
-        ``docs/scenes.md``). Example::
-
-            scene = Scene.build(
-                robot="ur5", ee_frame="tool0", units="m", start=[0, -90, 90, -90, -90, 0],
-                obstacles=[Box("table", center=[0.5, 0, -0.05], size=[0.6, 1.0, 0.1])],
-                targets=[[0.35, -0.3, 0.15], [0.5, -0.35, 0.25], [0.65, -0.25, 0.15]],
-                collision={"margin": 0.01, "link_margin": 0.01},
-            )
+        (``robot.start[2]``, ``obstacles[1].radius``, ``targets.points[4]``). An example is in
+        ``docs/scenes.md`` and ``examples/build_ur5_cell.py``.
 
         Args:
             robot: A :class:`~swarmplan.robot.Robot` (used as it is), or its source: an
