@@ -5,7 +5,13 @@ solve each target's inverse kinematics with quantum-behaved PSO (QPSO), and chec
 against the obstacles along every motion.
 
 Internal units are SI (metres, radians); a scene file declares its own length unit and every
-output uses it.
+output uses it. The small API::
+
+    import swarmplan
+
+    scene = swarmplan.load_scene("scenes/paper.toml")   # or swarmplan.Scene.build(...)
+    result = swarmplan.plan(scene, seed=0)              # a frozen swarmplan.Plan
+    swarmplan.write_plan(result, "out/paper")           # plan.json, CSVs, plots
 
 The names below are imported on first use (PEP 562), so ``import swarmplan.cli`` stays light:
 the command line starts handling Ctrl-C before Pinocchio, numpy or trimesh load.
@@ -19,13 +25,41 @@ from typing import TYPE_CHECKING, Any
 from swarmplan.errors import InfeasibleError, SceneError, SwarmplanError
 
 if TYPE_CHECKING:
+    from swarmplan.planner import Motion, Plan, plan, write_plan
     from swarmplan.robot import Robot
-    from swarmplan.scene import Scene, load_scene
+    from swarmplan.scene import Box, Cylinder, Mesh, Scene, Sphere, load_scene
 
-__all__ = ["InfeasibleError", "Robot", "Scene", "SceneError", "SwarmplanError", "load_scene"]
+__all__ = [
+    "Box",
+    "Cylinder",
+    "InfeasibleError",
+    "Mesh",
+    "Motion",
+    "Plan",
+    "Robot",
+    "Scene",
+    "SceneError",
+    "Sphere",
+    "SwarmplanError",
+    "load_scene",
+    "plan",
+    "write_plan",
+]
 __version__ = "0.1.0"
 
-_LAZY = {"Robot": "swarmplan.robot", "Scene": "swarmplan.scene", "load_scene": "swarmplan.scene"}
+_LAZY = {
+    "Box": "swarmplan.scene",
+    "Cylinder": "swarmplan.scene",
+    "Mesh": "swarmplan.scene",
+    "Motion": "swarmplan.planner",
+    "Plan": "swarmplan.planner",
+    "Robot": "swarmplan.robot",
+    "Scene": "swarmplan.scene",
+    "Sphere": "swarmplan.scene",
+    "load_scene": "swarmplan.scene",
+    "plan": "swarmplan.planner",
+    "write_plan": "swarmplan.planner",
+}
 
 
 def __getattr__(name: str) -> Any:
@@ -34,3 +68,7 @@ def __getattr__(name: str) -> Any:
         globals()[name] = value
         return value
     raise AttributeError(f"module 'swarmplan' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
