@@ -1,7 +1,7 @@
 """An independent check of a swarmplan ``plan.json`` (shares no code with swarmplan).
 
-What a plan must satisfy (README's plan.json schema; lengths in the scene's unit, revolute
-joints in degrees):
+What a plan must satisfy (the plan.json schema of ``docs/plan-json.md``; lengths in the scene's
+unit, revolute joints in degrees):
 
 - every target listed once with the scene's position, its ``q_deg`` inside the URDF limits and
   reaching the position within ``reach_tolerance`` (1e-6 scene units unless the plan states

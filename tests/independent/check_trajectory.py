@@ -1,6 +1,6 @@
 """An independent check of a plan's ``trajectory.csv`` (shares no code with swarmplan).
 
-What the executed trajectory must satisfy (README: "Trajectories"; revolute joints in degrees,
+What the executed trajectory must satisfy (``docs/trajectories.md``; revolute joints in degrees,
 lengths in the scene's unit, time in seconds):
 
 - rows every ``1 / rate_hz`` from 0, the last at or just after ``cycle_time_s``, which is the
@@ -37,7 +37,7 @@ from .check_plan import CLEARANCE_SLACK_M, _Context, _segment_distance
 from .robots import example_robot_data_files
 
 SLACK = 0.01  # limits may be exceeded by 1 % (discretisation)
-DEFAULT_ACCELERATION_PER_VELOCITY = 2.0  # the README's default: amax = 2 vmax per second
+DEFAULT_ACCELERATION_PER_VELOCITY = 2.0  # docs/scenes.md's default: amax = 2 vmax per second
 POSITION_ROUNDING_DEG = 2e-9  # the CSV's positions have 9 decimals
 CHUNK = 2048
 

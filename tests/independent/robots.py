@@ -74,7 +74,7 @@ def read_dh_table(path: Path) -> dict:
 
 
 def _link_geometry(link: str, d: float, a: float, r: float, end: bool) -> list[Geometry]:
-    """README's Table-1 layout: a cylinder along z (d) then along x (a), balls at the joins."""
+    """docs/paper.md's layout: a cylinder along z (d), then along x (a), balls at the joins."""
     out = []
     if d:
         out.append(

@@ -1,6 +1,6 @@
 """A scene TOML read with tomllib into plain data in SI units (metres, radians).
 
-The README's schema: ``units``; ``[robot]`` (``urdf`` | ``example_robot_data`` | ``dh``,
+docs/scenes.md's schema: ``units``; ``[robot]`` (``urdf`` | ``example_robot_data`` | ``dh``,
 ``ee_frame``, ``start``, ``locked``); ``[[obstacles]]`` of type cylinder (vertical: ``center``
 x, y and ``z`` = [bottom, top]), box (``center``, ``size``, ``rpy_deg``: Rz·Ry·Rx), sphere
 (``center``, ``radius``) or mesh (``file``, ``scale``, ``position``, ``rpy_deg``);

@@ -1,11 +1,11 @@
 """Strict JSON for every file and ``--json`` output: no ``NaN`` or ``Infinity``, ever.
 
 JSON has no such numbers (Python writes them, other languages refuse to read them). Every
-non-finite float becomes ``null``, whose meaning is documented with each field (README,
-"plan.json"): an unbounded value (a clearance with no obstacle in reach, a blocked length) or
-one that does not apply (a free motion's line error). numpy arrays and scalars and paths are
-converted as well; :func:`dumps` then writes with ``allow_nan=False`` so a miss is an error,
-not an invalid file.
+non-finite float becomes ``null``, whose meaning is documented with each field
+(``docs/plan-json.md``): an unbounded value (a clearance with no obstacle in reach, a blocked
+length) or one that does not apply (a free motion's line error). numpy arrays and scalars and
+paths are converted as well; :func:`dumps` then writes with ``allow_nan=False`` so a miss is an
+error, not an invalid file.
 """
 
 from __future__ import annotations
