@@ -34,6 +34,13 @@ def test_the_names_are_the_packages_own():
     assert issubclass(swarmplan.InfeasibleError, swarmplan.SwarmplanError)
 
 
+def test_plan_takes_a_scene_a_seed_a_progress_callback_and_workers():
+    import inspect
+
+    parameters = inspect.signature(swarmplan.plan).parameters
+    assert list(parameters)[:4] == ["scene", "seed", "progress", "workers"]
+
+
 def test_an_unknown_name_is_an_attribute_error():
     with pytest.raises(AttributeError, match="no attribute 'plan_scene'"):
         swarmplan.plan_scene  # noqa: B018
