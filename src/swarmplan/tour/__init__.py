@@ -3,7 +3,7 @@
 Build a :class:`TourProblem` (a distance matrix with blocked pairs at infinity), then call one
 solver; each returns a frozen :class:`TourResult`::
 
-    problem = TourProblem(lengths, closed=True, first=0)   # or swarmplan.planner.world.tour_problem(scene)
+    problem = TourProblem(lengths, closed=True, first=0)   # or planner.world.tour_problem(scene)
     result = solve_maco(problem, MacoSettings.preset("tuned"), seed=1)
     optimum = solve_exact(problem)
 """
