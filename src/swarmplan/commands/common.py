@@ -1,4 +1,4 @@
-"""Helpers shared by the sub-commands: loading a robot or a scene, printing JSON and tables."""
+"""Helpers shared by the sub-commands: loading a robot, checking options, writing JSON."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from swarmplan.io import strict_json
 from swarmplan.robot import Robot
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import read_toml
-from swarmplan.scene.limits import SizeLimit, check_size
+from swarmplan.scene.limits import SizeLimit, check_size, order_limits
 from swarmplan.scene.units import METRES_PER_UNIT
 
 
@@ -56,9 +56,17 @@ def load_robot_source(spec: str, frame: str | None = None) -> RobotSource:
     return RobotSource(robot, None, "mm")
 
 
+def json_text(obj: Any) -> str:
+    """``obj`` as the commands print and save it: strict JSON, indented by 2, one final newline.
+
+    numpy values are converted and non-finite numbers become ``null``.
+    """
+    return strict_json.dumps(obj, indent=2) + "\n"
+
+
 def print_json(obj: Any) -> None:
-    """Write ``obj`` as strict JSON to stdout (numpy values converted, non-finite → null)."""
-    sys.stdout.write(strict_json.dumps(obj, indent=2) + "\n")
+    """Write ``obj`` to stdout as :func:`json_text`."""
+    sys.stdout.write(json_text(obj))
 
 
 def default_out_dir(scene: Scene) -> Path:
@@ -116,6 +124,50 @@ def size_arg(option: str, limit: SizeLimit, minimum: int = 1) -> Callable[[str],
     return parse
 
 
+def require_positive(value: float, option: str) -> None:
+    """Refuse an option's number unless it is > 0 (``nan`` too).
+
+    Raises:
+        InputError: One line naming ``option`` (exit 2).
+    """
+    if not value > 0:
+        raise InputError(f"expected a positive number, got {value:g}", field=option)
+
+
+def require_positive_counts(args: Any, names: tuple[str, ...]) -> None:
+    """Refuse a given count option below 1; ``names`` are attributes of ``args``, checked in order.
+
+    Raises:
+        InputError: The first one below 1, named as ``--name`` (exit 2).
+    """
+    for name in names:
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
+
+
+def check_order_sizes(args: Any, names: tuple[str, ...], n_targets: int) -> dict[str, SizeLimit]:
+    """Check the given ``[order]`` size options against their memory bounds for ``n_targets``.
+
+    Args:
+        args: The parsed options (an option left out is ``None`` and not checked).
+        names: Option attributes among ``groups``, ``ants`` and ``iterations``, checked in order.
+        n_targets: Targets of the scene.
+
+    Returns:
+        The bounds, :func:`~swarmplan.scene.limits.order_limits` of ``n_targets``.
+
+    Raises:
+        InputError: The first option beyond its bound, named as ``--name`` (exit 2).
+    """
+    limits = order_limits(n_targets)
+    for name in names:
+        value = getattr(args, name)
+        if value is not None:
+            check_size(value, limits[name], field=f"--{name}")
+    return limits
+
+
 def seed_arg(text: str) -> int:
     """The argparse type of every ``--seed``: a non-negative integer.
 
@@ -137,3 +189,9 @@ def available_cores() -> int:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
         return os.cpu_count() or 1
+
+
+def serve_until_interrupt(viewer: Any) -> None:
+    """Say on stderr that ``viewer`` is served, then block until Ctrl+C (or its server ends)."""
+    print("serving the viewer; press Ctrl+C to stop", file=sys.stderr, flush=True)
+    viewer.wait_for_interrupt()

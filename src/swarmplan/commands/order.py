@@ -3,21 +3,35 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
 
 import numpy as np
 
-from swarmplan.commands.common import print_json, seed_arg
+from swarmplan.commands.common import (
+    check_order_sizes,
+    print_json,
+    require_positive_counts,
+    seed_arg,
+)
 from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError
 from swarmplan.ik.tables import format_table
 from swarmplan.planner.ordering import run_order
 from swarmplan.planner.setup import tour_problem
-from swarmplan.scene import load_scene
-from swarmplan.scene.limits import check_size, order_limits
-from swarmplan.scene.solver_sections import ORDER_SOLVERS
-from swarmplan.tour import MAX_EXACT_NODES, reference_length, solve_exact
+from swarmplan.scene import Scene, load_scene
+from swarmplan.scene.solver_sections import ORDER_SOLVERS, OrderSettings
+from swarmplan.tour import (
+    MAX_EXACT_NODES,
+    TourProblem,
+    TourResult,
+    reference_length,
+    solve_exact,
+)
 from swarmplan.tour.lkh import REFERENCE_MISSING
 from swarmplan.tour.maco import PRESETS
+
+COUNT_OPTIONS = ("groups", "ants", "iterations")
+"""The size options of ``order``, checked in this order."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -46,19 +60,32 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
+@dataclass(frozen=True)
+class _Solved:
+    """A solved tour and what it is measured against.
+
+    Attributes:
+        problem: The tour problem (distances in metres).
+        result: The solver's tour.
+        optimal: The exact optimum [m] when known (the solver's own, or the exact solver's up to
+            :data:`MAX_EXACT_NODES` targets), else ``None``.
+        reference: LKH-3's length [m] beyond the exact solver; ``None`` when it was not asked
+            for (an exact optimum, or LKH as the solver) or is missing (elkai not installed, or
+            LKH found no tour).
+    """
+
+    problem: TourProblem
+    result: TourResult
+    optimal: float | None
+    reference: float | None
+
+
 def run(args: argparse.Namespace) -> int:
-    """Solve and print the tour."""
-    for name in ("groups", "ants", "iterations"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
+    """Solve and print the tour (a table, or JSON with ``--json``)."""
+    require_positive_counts(args, COUNT_OPTIONS)
     scene = load_scene(args.scene)
     n = len(scene.targets)
-    limits = order_limits(n)
-    for name in ("groups", "ants", "iterations"):
-        value = getattr(args, name)
-        if value is not None:
-            check_size(value, limits[name], field=f"--{name}")
+    check_order_sizes(args, COUNT_OPTIONS, n)
     if args.solver == "exact" and n > MAX_EXACT_NODES:  # refuse before the distance matrix
         raise InputError(
             f"the exact solver handles at most {MAX_EXACT_NODES} targets, {scene.path} has {n}; "
@@ -73,7 +100,20 @@ def run(args: argparse.Namespace) -> int:
         iterations=args.iterations,
         seed=args.seed,
     )
-    with StageProgress("swarmplan order", lines=args.progress) as progress:
+    solved = _solve(scene, settings, args.progress)
+    if args.json:
+        print_json(_order_json(scene, solved))
+    else:
+        _print_order(scene, solved)
+    return 0
+
+
+def _solve(scene: Scene, settings: OrderSettings, lines: bool) -> _Solved:
+    """Build the distance matrix, run the solver, then find the optimum or LKH's reference.
+
+    Progress goes to stderr (bars on a terminal; plain lines there only with ``lines``).
+    """
+    with StageProgress("swarmplan order", lines=lines) as progress:
         progress.start("distance_matrix")
         problem = tour_problem(scene)
         progress.done("distance_matrix")
@@ -93,34 +133,44 @@ def run(args: argparse.Namespace) -> int:
             progress.start("lkh_reference")
             reference = reference_length(problem, seed=settings.seed)
             progress.done("lkh_reference")
+    return _Solved(problem, result, optimal, reference)
+
+
+def _order_json(scene: Scene, solved: _Solved) -> dict:
+    """The ``--json`` document: the tour, its length and its gap (lengths in the scene unit)."""
+    problem, result = solved.problem, solved.result
+    optimal, reference = solved.optimal, solved.reference
     to_unit = scene.to_unit
-    if args.json:
-        out = {
-            "order": [int(k) for k in result.order],
-            "length": float(to_unit(result.length)),
-            "unit": scene.units,
-            "closed": problem.closed,
-            "solver": result.solver,
-            "first": problem.first,
-            "blocked_pairs": len(problem.blocked),
-            "iterations": result.iterations,
-            "best_iteration": result.best_iteration,
-            "time_s": result.time_s,
-            "seed": result.seed,
-        }
-        if optimal is not None:
-            out["optimal_length"] = float(to_unit(optimal))
-            out["gap"] = _gap(result.length, optimal)
-        elif result.solver != "lkh":  # null: elkai not installed, or LKH found no tour
-            out["reference_solver"] = "lkh"
-            out["reference_length"] = None if reference is None else float(to_unit(reference))
-            out["reference_gap"] = None if reference is None else _gap(result.length, reference)
-        out["history"] = [float(v) if np.isfinite(v) else None for v in to_unit(result.history)]
-        if result.solver == "maco":
-            out["settings"] = result.info
-        print_json(out)
-        return 0
-    unit = scene.units
+    out = {
+        "order": [int(k) for k in result.order],
+        "length": float(to_unit(result.length)),
+        "unit": scene.units,
+        "closed": problem.closed,
+        "solver": result.solver,
+        "first": problem.first,
+        "blocked_pairs": len(problem.blocked),
+        "iterations": result.iterations,
+        "best_iteration": result.best_iteration,
+        "time_s": result.time_s,
+        "seed": result.seed,
+    }
+    if optimal is not None:
+        out["optimal_length"] = float(to_unit(optimal))
+        out["gap"] = _gap(result.length, optimal)
+    elif result.solver != "lkh":  # null: elkai not installed, or LKH found no tour
+        out["reference_solver"] = "lkh"
+        out["reference_length"] = None if reference is None else float(to_unit(reference))
+        out["reference_gap"] = None if reference is None else _gap(result.length, reference)
+    out["history"] = [float(v) if np.isfinite(v) else None for v in to_unit(result.history)]
+    if result.solver == "maco":
+        out["settings"] = result.info
+    return out
+
+
+def _print_order(scene: Scene, solved: _Solved) -> None:
+    """Print the tour as a table of steps, then its length and how far from the optimum."""
+    problem, result = solved.problem, solved.result
+    to_unit, unit = scene.to_unit, scene.units
     print(
         f"{scene.name}: {problem.n} targets, {len(problem.blocked)} of "
         f"{problem.n * (problem.n - 1) // 2} pairs blocked, "
@@ -138,6 +188,7 @@ def run(args: argparse.Namespace) -> int:
             f" (seed {result.seed})"
         )
     print(line + f", {result.time_s:.3f} s")
+    optimal, reference = solved.optimal, solved.reference
     if optimal is not None:
         gap = 100.0 * _gap(result.length, optimal)
         print(f"optimum: {float(to_unit(optimal)):.4f} {unit} (gap {gap:.3f} %)")
@@ -149,7 +200,6 @@ def run(args: argparse.Namespace) -> int:
         )
     elif result.solver != "lkh":
         print(f"no reference length: {REFERENCE_MISSING}")
-    return 0
 
 
 def _gap(length: float, optimal: float) -> float:

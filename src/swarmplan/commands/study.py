@@ -13,22 +13,30 @@ from __future__ import annotations
 import argparse
 import json
 import stat
+import sys
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
-from swarmplan.commands.common import seed_arg, size_arg
+from swarmplan.commands.common import (
+    check_order_sizes,
+    json_text,
+    require_positive_counts,
+    seed_arg,
+    size_arg,
+)
 from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError, Interrupted
 from swarmplan.ik.tables import format_table
 from swarmplan.io import files, strict_json
 from swarmplan.planner.setup import tour_problem
-from swarmplan.scene import load_scene
-from swarmplan.scene.limits import STUDY_RUNS, STUDY_WORKERS, check_size, order_limits
+from swarmplan.scene import Scene, load_scene
+from swarmplan.scene.limits import STUDY_RUNS, STUDY_WORKERS, check_size
 from swarmplan.study import (
     PAPER_RESULTS_MM,
     RunRecord,
+    RunSpec,
     ignore_sigint,
     plot_convergence,
     plot_histogram,
@@ -37,7 +45,7 @@ from swarmplan.study import (
     study_specs,
     summarise,
 )
-from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, solve_exact
+from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, TourProblem, solve_exact
 from swarmplan.tour.maco import PRESETS
 
 RUNS_FILE = "runs.jsonl"
@@ -165,91 +173,156 @@ def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run (or resume) the study and write its summary and figures."""
+    """Run (or resume) the study and write its summary and figures.
+
+    Returns:
+        0. Bad options, or an ``--out`` that holds a study with other settings, raise
+        :class:`InputError` (exit 2); Ctrl-C raises :class:`Interrupted` once the finished runs
+        are safe in ``runs.jsonl``.
+    """
     groups = _parse_groups(args.groups)
-    for name in ("iterations", "ants"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            raise InputError(f"expected a positive integer, got {value}", field=f"--{name}")
+    require_positive_counts(args, ("iterations", "ants"))
     scene = load_scene(args.scene)
-    limits = order_limits(len(scene.targets))
-    for name in ("iterations", "ants"):
-        if getattr(args, name) is not None:
-            check_size(getattr(args, name), limits[name], field=f"--{name}")
+    limits = check_order_sizes(args, ("iterations", "ants"), len(scene.targets))
     check_size(groups[-1], limits["groups"], field="--groups")
-    scale, unit = scene.scale, scene.units
     settings = MacoSettings.preset(args.preset, iterations=args.iterations, ants=args.ants)
     problem = tour_problem(scene)
     problem.check_feasible()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
+    _keep_config(out, _config(args, scene, settings))
 
-    config = {
+    runs_path = out / RUNS_FILE
+    specs = study_specs(settings, groups, args.runs, args.seed, args.random_params)
+    wanted = {spec.key for spec in specs}
+    found, _ = _read_runs(runs_path, scene.scale, problem.n, problem.first)
+    done = {r.key: r for r in found if r.key in wanted}
+    pending = [spec for spec in specs if spec.key not in done]
+    start = time.perf_counter()
+    if pending:
+        _run_pending(args, problem, pending, len(specs), done, runs_path, scene.scale)
+    elapsed = time.perf_counter() - start
+
+    records = [done[key] for key in sorted(done)]
+    optimal = solve_exact(problem).length if problem.n <= MAX_EXACT_NODES else None
+    summary = _summary(
+        args, scene, problem, settings, records, optimal, runs=len(pending), elapsed=elapsed
+    )
+    _write_results(out, scene, problem, records, optimal, summary)
+    if args.json:
+        sys.stdout.write(json_text(summary))
+        return 0
+    _print_summary(summary)
+    print(f"{len(pending)} runs in {elapsed:.1f} s; results in {out}")
+    return 0
+
+
+def _config(args: argparse.Namespace, scene: Scene, settings: MacoSettings) -> dict:
+    """The settings that make a study: ``study.json``, which a resumed study must match."""
+    return {
         "scene": scene.name,
         "preset": args.preset,
         "settings": settings.to_dict() | {"groups": None},
         "seed": args.seed,
         "random_params": bool(args.random_params),
     }
+
+
+def _keep_config(out: Path, config: dict) -> None:
+    """Save ``config`` as ``out/study.json``, or check it equals the one saved there.
+
+    Raises:
+        InputError: ``out`` holds a study with other settings, or a broken ``study.json``
+            (exit 2; the message names the settings that differ).
+    """
     config_path = out / CONFIG_FILE
     old = _read_config(config_path)
-    if old is not None:
-        if old != config:
-            differ = sorted(k for k in config if old.get(k) != config[k])
-            raise InputError(
-                f"{out} holds a study with other settings ({', '.join(differ)} differ); "
-                "use another --out or the same options",
-                field="--out",
-            )
-    else:
-        files.write_text(config_path, strict_json.dumps(config, indent=2) + "\n")
+    if old is None:
+        files.write_text(config_path, json_text(config))
+    elif old != config:
+        differ = sorted(k for k in config if old.get(k) != config[k])
+        raise InputError(
+            f"{out} holds a study with other settings ({', '.join(differ)} differ); "
+            "use another --out or the same options",
+            field="--out",
+        )
 
-    runs_path = out / RUNS_FILE
-    specs = study_specs(settings, groups, args.runs, args.seed, args.random_params)
-    wanted = {spec.key for spec in specs}
-    found, _ = _read_runs(runs_path, scale, problem.n, problem.first)
-    done = {r.key: r for r in found if r.key in wanted}
-    pending = [spec for spec in specs if spec.key not in done]
 
-    start = time.perf_counter()
-    if pending:
-        executor, client = _executor(args)
-        progress = StageProgress("swarmplan study", lines=args.progress)
-        progress.start("study", len(specs))
-        progress.step("study", len(done), len(specs))
-        try:
-            with runs_path.open("a", encoding="utf-8") as handle:
+def _run_pending(
+    args: argparse.Namespace,
+    problem: TourProblem,
+    pending: list[RunSpec],
+    total: int,
+    done: dict[tuple[int, int], RunRecord],
+    runs_path: Path,
+    scale: float,
+) -> None:
+    """Run the ``pending`` specs, appending each record to ``runs_path`` as it finishes.
 
-                def on_record(record: RunRecord) -> None:
-                    handle.write(strict_json.dumps(record.to_json(scale)) + "\n")
-                    handle.flush()
-                    done[record.key] = record
-                    progress.step("study", len(done), len(specs))
+    Args:
+        args: The options (``--workers``, ``--scheduler``, ``--progress``).
+        problem: The tour problem every run solves.
+        pending: The runs still to do.
+        total: Runs in the whole study (for the progress bar).
+        done: The finished runs by key; each new record is added to it.
+        runs_path: ``runs.jsonl``, appended to.
+        scale: Metres per scene unit (the file holds lengths in the scene unit).
 
-                run_study(problem, pending, executor, on_record)
-        except KeyboardInterrupt:
-            progress.close()
-            executor.shutdown(wait=False, cancel_futures=True)
-            if client is not None:
-                client.close()
-            raise Interrupted(
-                f"kept {len(done)} finished runs in {runs_path}; run the same command again "
-                "to resume"
-            ) from None
-        progress.done("study")
+    Raises:
+        Interrupted: On Ctrl-C, once the workers are stopped; ``done`` and the file keep every
+            finished run.
+    """
+    executor, client = _executor(args)
+    progress = StageProgress("swarmplan study", lines=args.progress)
+    progress.start("study", total)
+    progress.step("study", len(done), total)
+    try:
+        with runs_path.open("a", encoding="utf-8") as handle:
+
+            def on_record(record: RunRecord) -> None:
+                handle.write(strict_json.dumps(record.to_json(scale)) + "\n")
+                handle.flush()
+                done[record.key] = record
+                progress.step("study", len(done), total)
+
+            run_study(problem, pending, executor, on_record)
+    except KeyboardInterrupt:
         progress.close()
-        executor.shutdown(wait=True)
+        executor.shutdown(wait=False, cancel_futures=True)
         if client is not None:
             client.close()
-    elapsed = time.perf_counter() - start
+        raise Interrupted(
+            f"kept {len(done)} finished runs in {runs_path}; run the same command again to resume"
+        ) from None
+    progress.done("study")
+    progress.close()
+    executor.shutdown(wait=True)
+    if client is not None:
+        client.close()
 
-    records = [done[key] for key in sorted(done)]
-    optimal = solve_exact(problem).length if problem.n <= MAX_EXACT_NODES else None
-    paper = PAPER_RESULTS_MM if scene.name == "paper" and unit == "mm" else None
-    per_group = summarise(records, scale, optimal, paper)
-    summary = {
+
+def _summary(
+    args: argparse.Namespace,
+    scene: Scene,
+    problem: TourProblem,
+    settings: MacoSettings,
+    records: list[RunRecord],
+    optimal: float | None,
+    *,
+    runs: int,
+    elapsed: float,
+) -> dict:
+    """The ``summary.json`` document (lengths in the scene unit).
+
+    ``records`` are every finished run (earlier sessions' too), ``optimal`` the exact optimum [m]
+    when the scene is small enough for it, ``runs`` and ``elapsed`` [s] this session's runs and
+    their wall time.
+    """
+    scale = scene.scale
+    paper = PAPER_RESULTS_MM if scene.name == "paper" and scene.units == "mm" else None
+    return {
         "scene": scene.name,
-        "unit": unit,
+        "unit": scene.units,
         "targets": problem.n,
         "blocked_pairs": len(problem.blocked),
         "closed": problem.closed,
@@ -259,13 +332,29 @@ def run(args: argparse.Namespace) -> int:
         "random_params": bool(args.random_params),
         "seed": args.seed,
         "optimal_length": optimal / scale if optimal is not None else None,
-        "runs_this_session": len(pending),
+        "runs_this_session": runs,
         "wall_time_s_this_session": elapsed,
-        "groups": per_group,
+        "groups": summarise(records, scale, optimal, paper),
     }
+
+
+def _write_results(
+    out: Path,
+    scene: Scene,
+    problem: TourProblem,
+    records: list[RunRecord],
+    optimal: float | None,
+    summary: dict,
+) -> None:
+    """Write Figures 3-5 and then ``summary.json`` to ``out``, as one set.
+
+    ``summary.json`` is written last: its presence means a complete set. ``optimal`` is the exact
+    optimum [m] (``None`` beyond the exact solver), drawn as the reference line.
+    """
+    scale, unit = scene.scale, scene.units
     best = min(records, key=lambda r: r.length)
     title = f"best tour: {best.length / scale:.4f} {unit} (g = {best.groups}, seed {best.seed})"
-    with files.OutputSet() as outputs:  # summary.json last: its presence means a complete set
+    with files.OutputSet() as outputs:
         outputs.add(
             out / "fig4_convergence.png",
             lambda tmp: plot_convergence(records, tmp, scale, unit, optimal),
@@ -277,20 +366,15 @@ def run(args: argparse.Namespace) -> int:
         outputs.add(
             out / "fig3_best_tour.png",
             lambda tmp: plot_tour(
-                scene.targets,
-                scene.obstacles,
-                best.order,
-                problem.closed,
-                tmp,
-                scale,
-                unit,
-                title,
+                scene.targets, scene.obstacles, best.order, problem.closed, tmp, scale, unit, title
             ),
         )
-        outputs.add_text(out / SUMMARY_FILE, strict_json.dumps(summary, indent=2) + "\n")
-    if args.json:
-        print(strict_json.dumps(summary, indent=2))
-        return 0
+        outputs.add_text(out / SUMMARY_FILE, json_text(summary))
+
+
+def _print_summary(summary: dict) -> None:
+    """Print the per-group statistics as a table, then the exact optimum when known."""
+    unit = summary["unit"]
     headers = ["g", "runs", f"mean ({unit})", "std", "best", "median", "worst", "at ref", "paper"]
     rows = [
         [
@@ -304,10 +388,8 @@ def run(args: argparse.Namespace) -> int:
             f"{100 * s['at_reference_fraction']:.1f} %",
             f"{s['paper']:.4f}" if "paper" in s else "-",
         ]
-        for g, s in per_group.items()
+        for g, s in summary["groups"].items()
     ]
     print(format_table(headers, rows))
-    if optimal is not None:
-        print(f"optimum (exact): {optimal / scale:.4f} {unit}")
-    print(f"{len(pending)} runs in {elapsed:.1f} s; results in {out}")
-    return 0
+    if summary["optimal_length"] is not None:
+        print(f"optimum (exact): {summary['optimal_length']:.4f} {unit}")
