@@ -12,17 +12,25 @@ import argparse
 import sys
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from swarmplan.commands.common import (
     available_cores,
     default_out_dir,
     finite_float,
+    require_positive,
     seed_arg,
+    serve_until_interrupt,
     size_arg,
 )
 from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InfeasibleError, InputError
 from swarmplan.scene.limits import STUDY_WORKERS
+
+if TYPE_CHECKING:
+    from swarmplan.planner import Plan, Progress
+    from swarmplan.scene import Scene
+    from swarmplan.viz import LiveProgress, Viewer
 
 PARALLEL_MIN_TARGETS = 24
 """Keep equal to :data:`swarmplan.planner.parallel.PARALLEL_MIN_TARGETS` (a test checks)."""
@@ -85,80 +93,41 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Plan, write, report, show."""
+    """Plan, write, report, show.
+
+    Returns:
+        0 when the plan is complete. Bad options raise :class:`InputError` (exit 2); a start
+        that is not clear, or a plan that is not complete, :class:`InfeasibleError` (exit 1)
+        once the outputs are written.
+    """
     from swarmplan.planner import plan as make_plan
     from swarmplan.planner import write_plan
-    from swarmplan.planner.report import summary
     from swarmplan.scene import load_scene
 
     if args.no_wait and not (args.viz or args.viz_live):
         raise InputError("--no-wait only applies with --viz or --viz-live", field="--no-wait")
     scene = load_scene(args.scene)
-    out = Path(args.out) if args.out else default_out_dir(scene)
-    try:  # fail before the work, not after it
-        out.mkdir(parents=True, exist_ok=True)
-        (out / ".write_test").touch()
-        (out / ".write_test").unlink()
-    except OSError as exc:
-        raise InputError(
-            f"cannot write the output folder {out}: {exc.strerror}", field="--out"
-        ) from None
-    if not args.speed > 0:
-        raise InputError(f"expected a positive number, got {args.speed:g}", field="--speed")
+    out = _writable_out_dir(args, scene)
+    require_positive(args.speed, "--speed")
     if args.link_margin is not None:
         collision = replace(scene.collision, link_margin=args.link_margin * scene.scale)
         scene = replace(scene, collision=collision)
-    from swarmplan.planner.problems import start_problem
-    from swarmplan.planner.setup import arm_checker
-
-    problem = start_problem(scene, arm_checker(scene))  # before the work, not blamed on a target
-    if problem is not None:
-        raise InfeasibleError(f"{scene.path}: {problem}")
-    viewer = None
-    if args.viz or args.viz_live or args.zmq_url:
-        from swarmplan import viz
-
-        viewer = viz.Viewer.connect(args.zmq_url) if args.zmq_url else viz.Viewer.start()
-        print(f"meshcat: {viewer.url}", file=sys.stderr if args.json else sys.stdout, flush=True)
-        viz.show_scene(viewer, scene)
-    live = viz.LiveProgress(viewer, scene) if viewer is not None and args.viz_live else None
-
+    _check_start(scene)
+    viewer, live = _open_viewer(args, scene)
     # A bar per stage on a terminal; plain lines in a log only with --progress (exit 1 and 2
     # print one stderr line, so a log stays clean by default).
     bars = StageProgress("swarmplan plan", lines=args.progress)
-
-    def progress(stage: str, info: dict) -> None:
-        bars(stage, info)
-        if live is not None and "order" in info:
-            live.tour(info["order"])
-        if live is not None and "configurations" in info:
-            live.swarm_configurations(info["configurations"])
-
     try:
         with bars:
             workers = args.workers or available_cores()
+            progress = _progress(bars, live)
             result = make_plan(scene, seed=args.seed, progress=progress, workers=workers)
         paths = write_plan(result, out)
-        if args.json:
-            sys.stdout.write(paths["plan"].read_text(encoding="utf-8"))
-        else:
-            print(summary(result, paths))
+        _report(args, result, paths)
         if live is not None:
             live.flush()
         if viewer is not None or args.html:
-            from swarmplan import viz
-
-            replay = viz.PlanReplay.from_plan(result)
-            if viewer is None:
-                viewer = viz.Viewer.start()
-            viz.show_plan(viewer, replay, speed=args.speed)
-            if args.html:
-                written = viz.write_html(viewer, args.html)
-                if not args.json:  # stdout: stderr holds one line when the plan fails
-                    print(f"wrote {written}")
-            if viewer.server is not None and (args.viz or args.viz_live) and not args.no_wait:
-                print("serving the viewer; press Ctrl+C to stop", file=sys.stderr, flush=True)
-                viewer.wait_for_interrupt()
+            _show_plan(args, result, viewer)
     finally:
         if viewer is not None:
             viewer.close()
@@ -170,3 +139,100 @@ def run(args: argparse.Namespace) -> int:
         )
         raise InfeasibleError(f"{scene.path}: {result.problems[0]}{more}")
     return 0
+
+
+def _writable_out_dir(args: argparse.Namespace, scene: Scene) -> Path:
+    """``--out`` (default :func:`default_out_dir`), created and proven writable before the work.
+
+    Raises:
+        InputError: The folder cannot be created or written to (exit 2).
+    """
+    out = Path(args.out) if args.out else default_out_dir(scene)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / ".write_test").touch()
+        (out / ".write_test").unlink()
+    except OSError as exc:
+        raise InputError(
+            f"cannot write the output folder {out}: {exc.strerror}", field="--out"
+        ) from None
+    return out
+
+
+def _check_start(scene: Scene) -> None:
+    """Refuse a start configuration that is not clear, before the work (not blamed on a target).
+
+    Raises:
+        InfeasibleError: The start's problem, prefixed with the scene file (exit 1).
+    """
+    from swarmplan.planner.problems import start_problem
+    from swarmplan.planner.setup import arm_checker
+
+    problem = start_problem(scene, arm_checker(scene))
+    if problem is not None:
+        raise InfeasibleError(f"{scene.path}: {problem}")
+
+
+def _open_viewer(
+    args: argparse.Namespace, scene: Scene
+) -> tuple[Viewer | None, LiveProgress | None]:
+    """The meshcat viewer that ``--viz``, ``--viz-live`` or ``--zmq-url`` asks for, and live view.
+
+    Prints the viewer's URL (on stderr with ``--json``, so stdout stays parseable) and draws the
+    scene in it.
+
+    Returns:
+        ``(viewer, live)``: ``None`` each when not asked for (``live`` only with ``--viz-live``).
+    """
+    if not (args.viz or args.viz_live or args.zmq_url):
+        return None, None
+    from swarmplan import viz
+
+    viewer = viz.Viewer.connect(args.zmq_url) if args.zmq_url else viz.Viewer.start()
+    print(f"meshcat: {viewer.url}", file=sys.stderr if args.json else sys.stdout, flush=True)
+    viz.show_scene(viewer, scene)
+    live = viz.LiveProgress(viewer, scene) if args.viz_live else None
+    return viewer, live
+
+
+def _progress(bars: StageProgress, live: LiveProgress | None) -> Progress:
+    """The planner's progress callback: the bars, and the tours and swarms to a live viewer."""
+
+    def progress(stage: str, info: dict) -> None:
+        bars(stage, info)
+        if live is not None and "order" in info:
+            live.tour(info["order"])
+        if live is not None and "configurations" in info:
+            live.swarm_configurations(info["configurations"])
+
+    return progress
+
+
+def _report(args: argparse.Namespace, result: Plan, paths: dict[str, Path]) -> None:
+    """Print ``plan.json`` as written (``--json``) or the plan's summary."""
+    from swarmplan.planner.report import summary
+
+    if args.json:
+        sys.stdout.write(paths["plan"].read_text(encoding="utf-8"))
+    else:
+        print(summary(result, paths))
+
+
+def _show_plan(args: argparse.Namespace, result: Plan, viewer: Viewer | None) -> None:
+    """Play the plan in ``viewer`` (a new one when only ``--html`` asks), write ``--html``, serve.
+
+    With ``--viz`` or ``--viz-live`` and a server of its own, the viewer is served until Ctrl+C
+    (unless ``--no-wait``). The viewer is closed on the way out.
+    """
+    from swarmplan import viz
+
+    replay = viz.PlanReplay.from_plan(result)
+    shown = viewer if viewer is not None else viz.Viewer.start()
+    with shown:
+        viz.show_plan(shown, replay, speed=args.speed)
+        if args.html:
+            written = viz.write_html(shown, args.html)
+            if not args.json:  # stdout: stderr holds one line when the plan fails
+                print(f"wrote {written}")
+        if shown.server is not None and (args.viz or args.viz_live) and not args.no_wait:
+            serve_until_interrupt(shown)

@@ -17,7 +17,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from swarmplan.commands.common import finite_float, size_arg
+from swarmplan.commands.common import (
+    finite_float,
+    require_positive,
+    serve_until_interrupt,
+    size_arg,
+)
 from swarmplan.scene.limits import VIEW_FRAMES
 
 
@@ -65,12 +70,10 @@ def run(args: argparse.Namespace) -> int:
     """Load the plan, draw it, and serve, write or exit."""
     from swarmplan.errors import InputError
 
-    if not args.fps > 0:
-        raise InputError(f"expected a positive number, got {args.fps:g}", field="--fps")
+    require_positive(args.fps, "--fps")
     if args.max_frames < 2:
         raise InputError(f"expected at least 2, got {args.max_frames}", field="--max-frames")
-    if not args.speed > 0:
-        raise InputError(f"expected a positive number, got {args.speed:g}", field="--speed")
+    require_positive(args.speed, "--speed")
     try:
         from swarmplan import viz
     except ImportError as exc:  # pragma: no cover - meshcat is a core dependency
@@ -97,6 +100,5 @@ def run(args: argparse.Namespace) -> int:
             path = viz.write_html(viewer, args.html)
             print(f"wrote {path}", flush=True)
         if serving:
-            print("serving the viewer; press Ctrl+C to stop", file=sys.stderr, flush=True)
-            viewer.wait_for_interrupt()
+            serve_until_interrupt(viewer)
     return 0
