@@ -132,51 +132,13 @@ class IKProblem:
         Raises:
             InputError: On a bad shape, a non-finite value or a start outside the limits.
         """
-        nq = robot.nq
-        lo = np.asarray(robot.lower if lower is None else lower, dtype=float).copy()
-        hi = np.asarray(robot.upper if upper is None else upper, dtype=float).copy()
-        if lo.shape != (nq,) or hi.shape != (nq,):
-            raise InputError(f"joint limits must have {nq} values each", field="limits")
-        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo <= hi)):
-            raise InputError(
-                "joint limits must be finite with lower ≤ upper (give continuous joints limits)",
-                field="limits",
-            )
+        lo, hi = _checked_limits(robot, lower, upper)
         t = np.asarray(target, dtype=float).reshape(-1).copy()
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise InputError(f"target must be 3 finite numbers, got {t.tolist()}", field="target")
-        q0 = np.asarray(previous, dtype=float).reshape(-1).copy()
-        if q0.shape != (nq,) or not np.all(np.isfinite(q0)):
-            raise InputError(
-                f"start configuration must have {nq} finite values, got shape {q0.shape}",
-                field="start",
-            )
-        outside = np.flatnonzero((q0 < lo - 1e-12) | (q0 > hi + 1e-12))
-        if outside.size:
-            i = int(outside[0])
-            raise InputError(
-                f"start configuration is outside joint {robot.joint_names[i]!r}'s limits: "
-                f"{q0[i]:.6g} not in [{lo[i]:.6g}, {hi[i]:.6g}] (rad or m)",
-                field=f"start[{i}]",
-            )
-        q0 = np.clip(q0, lo, hi)
-        weights = np.ones(nq) if joint_weights is None else np.asarray(joint_weights, float)
-        if weights.shape != (nq,) or np.any(weights < 0) or not np.all(np.isfinite(weights)):
-            raise InputError(f"joint_weights must be {nq} numbers ≥ 0", field="joint_weights")
-        if movement_norm not in ("l1", "l2"):
-            raise InputError(
-                f"unknown movement norm {movement_norm!r}",
-                field="movement_norm",
-                choices=["l1", "l2"],
-            )
-        for name, value in (
-            ("unit_scale", unit_scale),
-            ("tolerance", tolerance),
-        ):
-            if not (np.isfinite(value) and value > 0):
-                raise InputError(f"{name} must be a positive number, got {value!r}", field=name)
-        if not (np.isfinite(movement_weight) and movement_weight >= 0):
-            raise InputError("movement_weight must be ≥ 0", field="movement_weight")
+        q0 = _checked_start(robot, previous, lo, hi)
+        weights = _checked_weights(robot.nq, joint_weights)
+        _check_cost_terms(movement_norm, unit_scale, tolerance, movement_weight)
         return cls(
             robot=robot,
             target=t,
@@ -256,3 +218,91 @@ class IKProblem:
             Q = np.where(np.greater(Q, hi), 2 * hi - Q, Q)
             Q = np.where(np.less(Q, lo), 2 * lo - Q, Q)
         return np.clip(Q, lo, hi, out=Q)
+
+
+def _checked_limits(
+    robot: Robot, lower: np.ndarray | None, upper: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The joint limits to solve within: ``lower`` and ``upper``, or the robot's [rad or m].
+
+    Returns:
+        Copies ``(lower, upper)``, shape (nq,) each.
+
+    Raises:
+        InputError: A wrong shape, a non-finite limit (a continuous joint) or lower > upper.
+    """
+    nq = robot.nq
+    lo = np.asarray(robot.lower if lower is None else lower, dtype=float).copy()
+    hi = np.asarray(robot.upper if upper is None else upper, dtype=float).copy()
+    if lo.shape != (nq,) or hi.shape != (nq,):
+        raise InputError(f"joint limits must have {nq} values each", field="limits")
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(lo <= hi)):
+        raise InputError(
+            "joint limits must be finite with lower ≤ upper (give continuous joints limits)",
+            field="limits",
+        )
+    return lo, hi
+
+
+def _checked_start(
+    robot: Robot, previous: np.ndarray, lo: np.ndarray, hi: np.ndarray
+) -> np.ndarray:
+    """The configuration the arm comes from, shape (nq,) [rad or m], clipped into the limits.
+
+    Values up to 1e-12 outside a limit (rounding) are accepted and clipped.
+
+    Raises:
+        InputError: A wrong shape, a non-finite value, or a joint outside its limits (named).
+    """
+    nq = robot.nq
+    q0 = np.asarray(previous, dtype=float).reshape(-1).copy()
+    if q0.shape != (nq,) or not np.all(np.isfinite(q0)):
+        raise InputError(
+            f"start configuration must have {nq} finite values, got shape {q0.shape}",
+            field="start",
+        )
+    outside = np.flatnonzero((q0 < lo - 1e-12) | (q0 > hi + 1e-12))
+    if outside.size:
+        i = int(outside[0])
+        raise InputError(
+            f"start configuration is outside joint {robot.joint_names[i]!r}'s limits: "
+            f"{q0[i]:.6g} not in [{lo[i]:.6g}, {hi[i]:.6g}] (rad or m)",
+            field=f"start[{i}]",
+        )
+    return np.clip(q0, lo, hi)
+
+
+def _checked_weights(nq: int, joint_weights: np.ndarray | None) -> np.ndarray:
+    """Per-joint factors on |Δθ_i|, shape (nq,) (default: all 1).
+
+    Raises:
+        InputError: A wrong shape, a negative or a non-finite weight.
+    """
+    weights = np.ones(nq) if joint_weights is None else np.asarray(joint_weights, float)
+    if weights.shape != (nq,) or np.any(weights < 0) or not np.all(np.isfinite(weights)):
+        raise InputError(f"joint_weights must be {nq} numbers ≥ 0", field="joint_weights")
+    return weights
+
+
+def _check_cost_terms(
+    movement_norm: str, unit_scale: float, tolerance: float, movement_weight: float
+) -> None:
+    """Refuse an unknown movement norm, a scale or tolerance [m] ≤ 0, or a weight < 0.
+
+    Raises:
+        InputError: The first bad one, named.
+    """
+    if movement_norm not in ("l1", "l2"):
+        raise InputError(
+            f"unknown movement norm {movement_norm!r}",
+            field="movement_norm",
+            choices=["l1", "l2"],
+        )
+    for name, value in (
+        ("unit_scale", unit_scale),
+        ("tolerance", tolerance),
+    ):
+        if not (np.isfinite(value) and value > 0):
+            raise InputError(f"{name} must be a positive number, got {value!r}", field=name)
+    if not (np.isfinite(movement_weight) and movement_weight >= 0):
+        raise InputError("movement_weight must be ≥ 0", field="movement_weight")
