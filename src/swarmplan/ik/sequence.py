@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -144,58 +145,116 @@ def solve_sequence(
     started = time.perf_counter()
     solver = solver or QPSOSettings.paper()
     cost = cost or IKCost()
+    targets, idx = _checked_targets(targets_in_order, indices)
+    q0 = _checked_start(robot, start)
+    problem_at = partial(  # problem_at(target, previous) -> IKProblem
+        IKProblem.build,
+        robot,
+        unit_scale=unit_scale,
+        movement_weight=cost.movement_weight,
+        movement_norm=cost.movement_norm,
+        joint_weights=_checked_weights(robot, cost),
+        tolerance=cost.tolerance,
+        clearance=clearance,
+        clearance_margin=clearance_margin,
+    )
+    revolute = np.array([k == "revolute" for k in robot.joint_kinds])
+    steps = _solve_in_turn(
+        problem_at, idx, targets, q0, revolute, solver, seed, progress, swarm_progress
+    )
+    return SequenceResult(
+        solver=_SOLVER_NAMES[type(solver)],
+        start=q0,
+        steps=tuple(steps),
+        total_movement_deg=sum((s.movement_deg for s in steps if not s.unreachable), 0.0),
+        unreachable=tuple(s.index for s in steps if s.unreachable),
+        time=time.perf_counter() - started,
+    )
+
+
+def _checked_targets(
+    targets_in_order: np.ndarray, indices: list[int] | None
+) -> tuple[np.ndarray, list[int]]:
+    """The targets as an (n, 3) float array [m] and each one's index for reporting.
+
+    Raises:
+        InputError: Targets that are not finite (n, 3) points, or not one index per target.
+    """
     targets = np.asarray(targets_in_order, dtype=float)
     if targets.ndim != 2 or targets.shape[1] != 3 or not np.all(np.isfinite(targets)):
         raise InputError(f"targets must be finite (n, 3) points, got shape {targets.shape}")
     idx = list(range(len(targets))) if indices is None else [int(i) for i in indices]
     if len(idx) != len(targets):
         raise InputError(f"{len(idx)} indices given for {len(targets)} targets")
+    return targets, idx
+
+
+def _checked_start(robot: Robot, start: np.ndarray) -> np.ndarray:
+    """The start configuration, shape (nq,) [rad or m].
+
+    Raises:
+        InputError: A wrong shape or a start outside the joint limits (naming the joint).
+    """
     q0 = np.asarray(start, dtype=float).reshape(-1)
     if q0.shape != (robot.nq,) or not robot.within_limits(q0):
         # IKProblem.build names the joint and its limits.
         IKProblem.build(robot, np.zeros(3), q0)
         raise InputError("start configuration is outside the joint limits", field="start")
-    revolute = np.array([k == "revolute" for k in robot.joint_kinds])
+    return q0
+
+
+def _checked_weights(robot: Robot, cost: IKCost) -> np.ndarray | None:
+    """The cost's per-joint weights as an array (``None``: all 1).
+
+    Raises:
+        InputError: Not one weight per moving joint (named as ``ik.joint_weights``).
+    """
     weights = None if cost.joint_weights is None else np.asarray(cost.joint_weights)
     if weights is not None and weights.shape != (robot.nq,):
         raise InputError(
             f"joint_weights has {weights.size} values, the robot has {robot.nq} joints",
             field="ik.joint_weights",
         )
+    return weights
+
+
+def _solve_in_turn(
+    problem_at: Callable[[np.ndarray, np.ndarray], IKProblem],
+    indices: list[int],
+    targets: np.ndarray,
+    start: np.ndarray,
+    revolute: np.ndarray,
+    solver: SolverSettings,
+    seed: int,
+    progress: Callable[[int, IKResult], None] | None,
+    swarm_progress: Callable[[int, np.ndarray], None] | None,
+) -> list[SequenceStep]:
+    """Solve the targets in turn, each from the last configuration reached.
+
+    Args:
+        problem_at: ``problem_at(target, previous)``: the problem of one target [m] from a
+            configuration [rad or m].
+        indices: Each target's index for reporting.
+        targets: Targets in visiting order, shape (n, 3) [m].
+        start: Start configuration, shape (nq,) [rad or m].
+        revolute: Which joints are revolute, shape (nq,) bool (their movement is counted).
+        solver: The solver's settings.
+        seed: Base seed; target ``k`` uses ``seed + k``.
+        progress: See :func:`solve_sequence`.
+        swarm_progress: See :func:`solve_sequence`.
+
+    Returns:
+        One step per target; an unreachable one leaves the arm where it was.
+    """
     steps: list[SequenceStep] = []
-    current = q0.copy()
-    total = 0.0
-    unreachable: list[int] = []
-    for k, (i, target) in enumerate(zip(idx, targets, strict=True)):
-        problem = IKProblem.build(
-            robot,
-            target,
-            current,
-            unit_scale=unit_scale,
-            movement_weight=cost.movement_weight,
-            movement_norm=cost.movement_norm,
-            joint_weights=weights,
-            tolerance=cost.tolerance,
-            clearance=clearance,
-            clearance_margin=clearance_margin,
-        )
+    current = start.copy()
+    for k, (i, target) in enumerate(zip(indices, targets, strict=True)):
         on_swarm = None if swarm_progress is None else (lambda _, X, k=k: swarm_progress(k, X))
-        result = solve(problem, solver, seed + k, on_swarm)
+        result = solve(problem_at(target, current), solver, seed + k, on_swarm)
         movement = float(np.rad2deg(np.abs(result.q - current)[revolute].sum()))
-        step = SequenceStep(i, current.copy(), result, movement, not result.reached)
-        steps.append(step)
+        steps.append(SequenceStep(i, current.copy(), result, movement, not result.reached))
         if result.reached:
-            total += movement
             current = result.q.copy()
-        else:
-            unreachable.append(i)
         if progress is not None:
             progress(k, result)
-    return SequenceResult(
-        solver=_SOLVER_NAMES[type(solver)],
-        start=q0,
-        steps=tuple(steps),
-        total_movement_deg=total,
-        unreachable=tuple(unreachable),
-        time=time.perf_counter() - started,
-    )
+    return steps
