@@ -1,7 +1,8 @@
 """Whole-arm collision checks: the robot's collision geometry and the obstacles in one model.
 
-One Pinocchio ``GeometryModel`` holds the robot's URDF collision geometry (copied, never mutated)
-plus every obstacle (on the universe joint, at its world pose). Collision pairs:
+One Pinocchio ``GeometryModel`` (built by :mod:`~swarmplan.collision.arm_geometry`) holds the
+robot's URDF collision geometry (copied, never mutated) plus every obstacle (on the universe
+joint, at its world pose). Collision pairs:
 
 - every robot geometry with every obstacle, with coal's ``security_margin`` set to
   ``link_margin``: a link closer than ``link_margin`` to an obstacle is a collision;
@@ -24,12 +25,13 @@ bench_collision.py`` measures both against the one-by-one :meth:`ArmChecker.chec
 which computes every pair).
 
 Mesh robots (example-robot-data UR5, Panda): by default every BVH mesh of the robot's
-collision geometry is replaced by its convex hull (qhull, :func:`convex_hull`) on the checker's
-copy. BVH mesh–primitive distances cost ~2.5 ms a UR5 configuration; GJK on the hulls is ~20x
-faster. A hull contains its mesh, so the answers stay conservative: hull clearances are ≤ the
-mesh ones and a configuration clear with hulls is clear with meshes (``convex_hulls=False``
-checks the meshes). The hull's vertices are mesh vertices, so :func:`~swarmplan.collision.motion.
-lever_arms` (computed from the meshes' bounding boxes) bounds the hulls too.
+collision geometry is replaced by its convex hull (qhull,
+:func:`~swarmplan.collision.arm_geometry.convex_hull`) on the checker's copy. BVH mesh–primitive
+distances cost ~2.5 ms a UR5 configuration; GJK on the hulls is ~20x faster. A hull contains its
+mesh, so the answers stay conservative: hull clearances are ≤ the mesh ones and a configuration
+clear with hulls is clear with meshes (``convex_hulls=False`` checks the meshes). The hull's
+vertices are mesh vertices, so :func:`~swarmplan.collision.bounds.lever_arms` (computed from the
+meshes' bounding boxes) bounds the hulls too.
 
 Decision: ``min_distance`` is the clearance between the links and the *obstacles* (the quantity
 ``link_margin`` constrains); self-collision only makes a configuration not clear.
@@ -38,14 +40,21 @@ Decision: ``min_distance`` is the clearance between the links and the *obstacles
 from __future__ import annotations
 
 import os
-import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import coal
 import numpy as np
 import pinocchio as pin
 
+from swarmplan.collision.arm_geometry import (
+    add_obstacle_pairs,
+    add_obstacles,
+    add_self_pairs,
+    clearance_data,
+    clearance_model,
+    robot_geometry,
+)
+from swarmplan.collision.arm_geometry import convex_hull as convex_hull
 from swarmplan.collision.bounds import PairBounds, lever_arms
 from swarmplan.collision.motion import (
     MotionCheck,
@@ -58,21 +67,6 @@ from swarmplan.collision.obstacles import CoalObstacle
 PARALLEL_MIN_BATCH = 4096
 """Smallest batch checked with several threads: below it, waking OpenMP threads costs more
 than it saves (measured: 2 threads on 100 configurations run ~10x slower than 1)."""
-
-ARM_GJK_TOLERANCE = 1e-9
-"""GJK tolerance of the link–obstacle clearances [m] (coal's default, 1e-6, is 15 % faster)."""
-
-
-def convex_hull(mesh: coal.BVHModelBase) -> coal.ConvexBase:
-    """The convex hull of a coal BVH mesh, as a coal convex (qhull; the mesh is not modified).
-
-    The hull's vertices are a subset of the mesh's, so it has the same bounding box; it
-    contains the mesh, so its distance to any obstacle is at most the mesh's.
-    """
-    copy = mesh.clone()
-    copy.buildConvexHull(False, "Qt")
-    return copy.convex
-
 
 BOUND_CHUNK = 8192
 """Configurations whose pair bounds are computed at once (bounds the numpy buffers' memory)."""
@@ -150,33 +144,13 @@ class ArmChecker:
         model = robot.model
         self._model = model
         self._data = model.createData()
-        gm = robot.collision_model.copy()
-        gm.removeAllCollisionPairs()
         self.convex_hulls = bool(convex_hulls)
-        if self.convex_hulls:
-            for g in gm.geometryObjects:
-                if isinstance(g.geometry, coal.BVHModelBase):
-                    g.geometry = convex_hull(g.geometry)
-        self.n_robot_geoms = gm.ngeoms
+        gm = robot_geometry(robot, self.convex_hulls)
+        self.n_robot_geoms = n_rob = gm.ngeoms
         self._names = [model.frames[g.parentFrame].name for g in gm.geometryObjects]
-        for o in self.obstacles:
-            gm.addGeometryObject(
-                pin.GeometryObject(f"obstacle/{o.name}", 0, 0, o.placement, o.geometry)
-            )
-            self._names.append(o.name)
-        n_rob = self.n_robot_geoms
-        joints = [g.parentJoint for g in gm.geometryObjects]
-        parents = list(model.parents)
-        for a in range(n_rob):
-            for b in range(a + 1, n_rob):
-                ja, jb = joints[a], joints[b]
-                if ja != jb and parents[ja] != jb and parents[jb] != ja:
-                    gm.addCollisionPair(pin.CollisionPair(a, b))
-        if robot.srdf_path:
-            pin.removeCollisionPairs(model, gm, str(robot.srdf_path))
-        for a in range(n_rob):
-            for b in range(n_rob, gm.ngeoms):
-                gm.addCollisionPair(pin.CollisionPair(a, b))
+        self._names += add_obstacles(gm, self.obstacles)
+        add_self_pairs(gm, robot, n_rob)
+        add_obstacle_pairs(gm, n_rob)
         self.geometry_model = gm
         self._is_obstacle_pair = np.array([p.second >= n_rob for p in gm.collisionPairs], bool)
         self.geometry_data = self._new_data(gm)
@@ -189,21 +163,8 @@ class ArmChecker:
         self.inflated_margin = self.link_margin + 0.5 * motion_step(self.link_margin)
         self._inflated_pools: dict[int, pin.GeometryPool] = {}
         # A second model with only the link–obstacle pairs, for clearances.
-        dm = gm.copy()
-        dm.removeAllCollisionPairs()
-        for a in range(n_rob):
-            for b in range(n_rob, dm.ngeoms):
-                dm.addCollisionPair(pin.CollisionPair(a, b))
-        self._distance_model = dm
-        self._distance_data = pin.GeometryData(dm)
-        with warnings.catch_warnings():  # the flag is deprecated, yet Pinocchio sets it
-            warnings.simplefilter("ignore", DeprecationWarning)
-            for request in self._distance_data.distanceRequests:
-                request.gjk_tolerance = ARM_GJK_TOLERANCE
-                # No warm start from the previous query: a pair's distance depends on the
-                # placements alone, so skipping pairs (and the call order) changes nothing.
-                request.enable_cached_gjk_guess = False
-                request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+        self._distance_model = dm = clearance_model(gm, n_rob)
+        self._distance_data = clearance_data(dm)
         pairs = (
             np.array([p.first for p in dm.collisionPairs], int),
             np.array([p.second - n_rob for p in dm.collisionPairs], int),
