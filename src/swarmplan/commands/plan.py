@@ -33,7 +33,8 @@ if TYPE_CHECKING:
     from swarmplan.viz import LiveProgress, Viewer
 
 PARALLEL_MIN_TARGETS = 24
-"""Keep equal to :data:`swarmplan.planner.configurations.parallel.PARALLEL_MIN_TARGETS` (a test checks)."""
+"""Keep equal to :data:`swarmplan.planner.configurations.parallel.PARALLEL_MIN_TARGETS`
+(a test checks)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
