@@ -4,5 +4,7 @@
   their configurations (:mod:`.ladder`, :mod:`.line_tracking`, :mod:`.tracking`), else a free
   joint-space motion (:mod:`.free_motion` on OMPL's RRT-Connect, :mod:`.rrt_connect`,
   shortened by :mod:`.shortcut`);
+* :mod:`.check` — the one check of every joint-space path (line, free, reconfigure, timed):
+  the whole arm, and the end effector by the motion's kind;
 * :mod:`.assemble` — the chosen configurations as the plan's checked motions.
 """
