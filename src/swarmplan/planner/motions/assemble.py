@@ -1,11 +1,10 @@
 """Motions stage: every motion checked by its kind, as it will be executed.
 
 :func:`checked_motion` is the one check every motion of a plan goes through, whatever produced
-it: the whole arm along every joint-space line between the waypoints (proven ≥ ``link_margin``,
-:func:`~swarmplan.collision.motion.motion_clear`), and for ``line`` and ``reconfigure`` motions
-the end effector within ``[plan] line_tolerance`` of its segment or its target at every point
-(:func:`~swarmplan.collision.ee_path.ee_path_check`). A motion that fails is reported, never
-written as clear.
+it: :func:`~swarmplan.planner.motions.check.check_path` with the exact arm check — the whole arm
+along every joint-space line between the waypoints (proven ≥ ``link_margin``), and for ``line``
+and ``reconfigure`` motions the end effector within ``[plan] line_tolerance`` of its segment or
+its target at every point. A motion that fails is reported, never written as clear.
 
 :func:`assemble` turns a :class:`~swarmplan.planner.selection.Selection` into motions: each leg's
 line, free or reconfigure motion. (A line motion may begin or end by settling the arm into its
@@ -19,8 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from swarmplan.collision.bounds import ee_lever_arms
-from swarmplan.collision.ee_path import ee_path_check, ee_path_length
+from swarmplan.collision.ee_path import ee_path_length
 from swarmplan.ik import SequenceResult
+from swarmplan.planner.motions.check import check_path, motion_ends
 from swarmplan.planner.motions.line_tracking import track_line
 from swarmplan.planner.result import Motion, MotionKind
 from swarmplan.planner.selection import START, Selection
@@ -30,11 +30,6 @@ from swarmplan.planner.world import World
 CLEARANCE_BUFFERS = (None, 0.02, 0.06)
 """Tracking attempts per leg (``single`` method): without the clearance push, then with it
 starting this far above ``link_margin`` [m]; the first clear attempt (else the clearest) is kept."""
-
-
-def _point(world: World, stop: int | None, q: np.ndarray) -> np.ndarray:
-    """Where the end effector is at a stop: the target's point, or at the start configuration."""
-    return world.robot.fk(q) if stop is None else world.targets[stop]
 
 
 def checked_motion(
@@ -57,31 +52,23 @@ def checked_motion(
         waypoints: Configurations, shape (M, nq) [rad or m].
     """
     W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    robot, checker = world.robot, world.checker
-    levers = ee_lever_arms(robot)
-    arm = checker.motion_clear(W)
+    a, b = motion_ends(world, kind, start, end, W)
+    check = check_path(world.checker, W, kind, a, b, line_tolerance)
     if kind == "free":
-        line_error, within = float("nan"), True
-        length = ee_path_length(robot, levers, W)
+        length = ee_path_length(world.robot, ee_lever_arms(world.robot), W)
     else:
-        a = _point(world, start, W[0])
-        b = a if kind == "reconfigure" else _point(world, end, W[-1])
-        ee = ee_path_check(robot, levers, W, a, b, line_tolerance)
-        line_error, within = ee.deviation_bound, ee.within
-        if not within:
-            line_error = ee.max_deviation
         length = float(np.linalg.norm(b - a))  # the segment it follows (0: it stays put)
     return Motion(
         start=start,
         end=end,
         kind=kind,
         waypoints=W,
-        clear=bool(arm.clear and within),
-        min_clearance=float(arm.min_clearance),
-        clearance_bound=float(arm.clearance_bound),
-        collision=arm.first_collision,
-        line_error=float(line_error),
-        within_tolerance=bool(within),
+        clear=check.clear,
+        min_clearance=check.min_clearance,
+        clearance_bound=check.clearance_bound,
+        collision=check.first_collision,
+        line_error=check.line_error,
+        within_tolerance=check.within,
         ee_path_length=float(length),
         joint_path_length=float(np.abs(np.diff(W, axis=0)).sum()),
     )
