@@ -6,11 +6,11 @@ An edge ``{i, j}`` is judged between the two targets' configuration sets:
   (:class:`~swarmplan.planner.motions.ladder.Ladder`), the edge is a line edge: its motions are line
   motions only, and it costs the tour the segment's length (the end effector moves along it).
 * **Free edge.** Otherwise (and with ``[plan] motions = "any"``), a free joint-space motion
-  (:func:`~swarmplan.planner.motions.free_motion.plan_free_motion`, RRT-Connect, checked with the
-  whole
-  arm) joins the closest pair of clear configurations that OMPL can join; the edge costs the
-  tour that motion's end-effector path length. With ``motions = "line"`` (the paper's strict
-  rule) such an edge is blocked.
+  (:func:`~swarmplan.planner.motions.free_motion.plan_free_motion`, RRT-Connect, every polyline
+  checked with the whole arm by :func:`~swarmplan.planner.motions.check.check_path`) joins the
+  closest pair of clear configurations that OMPL can join; the edge costs the tour that motion's
+  end-effector path length. With ``motions = "line"`` (the paper's strict rule) such an edge is
+  blocked.
 * A pair whose segment meets an obstacle (the paper's rule, ``[collision] margin``) can never be
   a line edge: with ``motions = "any"`` it is a free edge, with ``"line"`` it is blocked.
 
@@ -28,6 +28,7 @@ import numpy as np
 from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.collision.ee_path import ee_path_length
 from swarmplan.planner.configurations.sets import ConfigurationSet
+from swarmplan.planner.motions.check import check_path
 from swarmplan.planner.motions.free_motion import FreeMotionSettings, plan_free_motion
 from swarmplan.planner.motions.ladder import Ladder, LadderSettings, LineMotion
 from swarmplan.planner.seeds import Seeds
@@ -153,19 +154,6 @@ class EdgeBook:
             if edge.ladder is not None and (i in added or j in added):
                 edge.ladder.extend(starts=added.get(i), ends=added.get(j))
 
-    # -- checks shared by ladders and free motions ------------------------------------------
-    def nodes_clear(self, Q: np.ndarray) -> np.ndarray:
-        """Whole-arm booleans of many configurations."""
-        return self.world.checker.check_batch(Q, False).clear
-
-    def path_clear(self, W: np.ndarray) -> tuple[bool, int, float]:
-        """Proven whole-arm check of a polyline: clear, first failing segment, clearance bound.
-
-        The bound is ``link_margin`` (what is proven; the final motions are measured).
-        """
-        clear, segment = self.world.checker.motion_is_clear(W)
-        return clear, segment, self.world.link_margin
-
     # -- judging ------------------------------------------------------------------------------
     def judge(self, i: int, j: int) -> Edge:
         """Judge the edge ``{i, j}``: line, free or blocked, and its cost [m] (cached)."""
@@ -197,14 +185,11 @@ class EdgeBook:
         if edge.ladder is None:
             world, a, b = self.world, edge.i, edge.j
             edge.ladder = Ladder(
-                world.robot,
+                world.checker,
                 self.sets[a].configurations,
                 self.sets[b].configurations,
                 world.targets[a],
                 world.targets[b],
-                self.nodes_clear,
-                self.path_clear,
-                self.ee_levers,
                 self.ladder_settings,
             )
         return edge.ladder
@@ -252,7 +237,7 @@ class EdgeBook:
             robot.lower,
             robot.upper,
             checker.is_clear,
-            motion_valid=lambda W: checker.motion_is_clear(W)[0],
+            motion_valid=lambda W: check_path(checker, W, "free", fast=True).clear,
             seed=seed,
             settings=self.free_settings,
         )
@@ -286,17 +271,7 @@ class EdgeBook:
         key = (t, a, b)
         if key not in self.reconfigurations:
             Q, p = self.sets[t].configurations, self.world.targets[t]
-            ladder = Ladder(
-                self.world.robot,
-                Q[a][None],
-                Q[b][None],
-                p,
-                p,
-                self.nodes_clear,
-                self.path_clear,
-                self.ee_levers,
-                self.ladder_settings,
-            )
+            ladder = Ladder(self.world.checker, Q[a][None], Q[b][None], p, p, self.ladder_settings)
             motion = ladder.motion(0, 0)
             if motion is not None:
                 motion = replace(motion, start=a, end=b)

@@ -20,10 +20,9 @@ first target's set and end in any of the second's. The ladder has one *rung* per
   configuration added to either set (:meth:`Ladder.extend`) adds only its own lanes.
 * **Search.** A shortest path through each start's rungs (dynamic programming) gives each
   pair's cheapest candidate; :meth:`Ladder.motion` then checks the candidate as it
-  will be executed — the whole arm along every joint-space line
-  (:func:`~swarmplan.collision.motion.motion_clear`, proven ≥ ``link_margin``) and the end
-  effector within the tolerance of the segment
-  (:func:`~swarmplan.collision.ee_path.ee_path_check`, proven) — and on a failure removes the
+  will be executed (:func:`~swarmplan.planner.motions.check.check_path`, the arm coarse to
+  fine) — the whole arm along every joint-space line (proven ≥ ``link_margin``) and the end
+  effector within the tolerance of the segment (proven) — and on a failure removes the
   failing edge and searches again. A pair is joined only by a path that passed both checks.
 
 Rungs are at most ``spacing`` apart along the segment and there are enough of them that no lane
@@ -33,12 +32,12 @@ close to the segment (its chord error is far below the tolerance).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from swarmplan.collision.ee_path import ee_path_check
+from swarmplan.collision import ArmChecker
+from swarmplan.planner.motions.check import check_path
 from swarmplan.planner.motions.tracking import track_lanes
 
 SNAP_RAD = 1e-6
@@ -181,39 +180,30 @@ class Ladder:
     one point (a reconfiguration), checked with the end effector within the tolerance of it.
 
     Args:
-        robot: The arm.
+        checker: The whole-arm checker (its robot is the arm): nodes are checked with its
+            booleans, candidate paths with :func:`~swarmplan.planner.motions.check.check_path`.
         starts: Configurations at ``p_a``, shape (A, nq) [rad or m].
         ends: Configurations at ``p_b``, shape (B, nq).
         p_a: Start of the segment [m].
         p_b: End of the segment [m].
-        nodes_clear: Whole-arm check of many configurations, ``Q (N, nq) -> (N,) bool``.
-        path_clear: Whole-arm check of a joint-space polyline: ``W -> (clear, segment,
-            bound)``, the index of the first segment that is not clear (or ``-1``) and the
-            proven clearance bound [m].
-        ee_levers: :func:`~swarmplan.collision.bounds.ee_lever_arms` of the robot.
         settings: Ladder settings.
     """
 
     def __init__(
         self,
-        robot,
+        checker: ArmChecker,
         starts: np.ndarray,
         ends: np.ndarray,
         p_a: np.ndarray,
         p_b: np.ndarray,
-        nodes_clear: Callable[[np.ndarray], np.ndarray],
-        path_clear: Callable[[np.ndarray], tuple[bool, int, float]],
-        ee_levers: np.ndarray,
         settings: LadderSettings = LadderSettings(),
     ) -> None:
-        self.robot = robot
+        self.checker = checker
+        self.robot = checker.robot
         self.starts = np.atleast_2d(np.asarray(starts, dtype=float))
         self.ends = np.atleast_2d(np.asarray(ends, dtype=float))
         self.p_a, self.p_b = np.asarray(p_a, float), np.asarray(p_b, float)
         self.settings = settings
-        self._nodes_clear = nodes_clear
-        self._path_clear = path_clear
-        self._ee_levers = ee_levers
         self._motions: dict[tuple[int, int], LineMotion | None] = {}
         length = float(np.linalg.norm(self.p_b - self.p_a))
         gap = np.max(np.abs(self.ends[None] - self.starts[:, None]))
@@ -331,7 +321,7 @@ class Ladder:
             layer = np.arange(len(route))
             todo = ~sub.checked[layer, route]
             if todo.any():  # check the path's unchecked nodes at once, then search again
-                clear = self._nodes_clear(W[todo])
+                clear = self.checker.check_batch(W[todo], False).clear
                 sub.mark(layer[todo], route[todo], clear)
                 if not clear.all():
                     continue
@@ -340,23 +330,28 @@ class Ladder:
             checks += 1
             keep = np.concatenate([[True], np.any(W[1:] != W[:-1], axis=1)])
             W_kept, layers = W[keep], np.flatnonzero(keep)
-            clear, segment, bound = self._path_clear(W_kept)
-            if clear:
-                ee = ee_path_check(
-                    self.robot, self._ee_levers, W_kept, self.p_a, self.p_b, s.tolerance
+            check = check_path(
+                self.checker,
+                W_kept,
+                "line",
+                self.p_a,
+                self.p_b,
+                s.tolerance,
+                fast=True,
+                stop_at_arm=True,
+            )
+            if check.clear:
+                last = int(np.searchsorted(layers, self.rungs, side="right")) - 1
+                return LineMotion(
+                    a,
+                    b,
+                    W_kept,
+                    (0, last),
+                    float(np.abs(np.diff(W_kept, axis=0)).sum()),
+                    check.clearance_bound,
+                    check.ee.deviation_bound,
                 )
-                if ee.within:
-                    last = int(np.searchsorted(layers, self.rungs, side="right")) - 1
-                    return LineMotion(
-                        a,
-                        b,
-                        W_kept,
-                        (0, last),
-                        float(np.abs(np.diff(W_kept, axis=0)).sum()),
-                        bound,
-                        ee.deviation_bound,
-                    )
-                segment = ee.first_violation[0]
+            segment = check.segment
             if segment < 0 or segment + 1 >= len(layers):
                 return None
             k0, k1 = layers[segment], layers[segment + 1]
