@@ -1,32 +1,32 @@
 """Trajectory stage: every motion of a plan timed under the joint limits, checked as executed.
 
 :func:`time_plan` times each motion's checked polyline with
-:func:`~swarmplan.planner.timing.methods.
-time_parametrize` (TOPP-RA; the arm starts and ends every motion at rest) and strings the
-motions into one trajectory with ``[plan] dwell`` seconds of rest at each target.
+:func:`~swarmplan.planner.timing.methods.time_parametrize` (TOPP-RA; the arm starts and ends
+every motion at rest) and strings the motions into one trajectory with ``[plan] dwell`` seconds
+of rest at each target.
 
 **Whatever is executed is what is checked.** A motion timed by ``polyline-rest`` follows the
 polyline the planner checked, exactly. A TOPP-RA path (spline or circular blend) does not, so it
 is accepted only after its own check, as strict as the motion's:
 
 * **Samples.** :meth:`~swarmplan.planner.timing.timed_motion.TimedMotion.path_samples` samples the
-  smooth
-  path so that between consecutive samples no joint is farther from the straight chord than
+  smooth path so that between consecutive samples no joint is farther from the straight chord than
   ``err_j`` (linear interpolation is off by at most ``h² max|p''_j| / 8``, with exact bounds on
   ``p''`` per spline piece or blend arc), with ``Σ_j w_j err_j ≤ δ``: ``w_j`` the larger of the
   collision geometry's and the end effector's lever arms, so no point of the arm (nor the end
   effector) is more than ``δ`` from where it is on the chord, at the matching parameter.
   ``δ = CHORD_ALLOWANCE × min(link_margin / 2, line_tolerance)`` (50 µm on the paper scene at a
   1 mm margin).
-* **Arm.** The chords are checked with :func:`~swarmplan.collision.motion.motion_clear`
-  (proven clearance along straight joint lines between the samples) by a checker with margin
-  ``link_margin + δ``, whose self pairs keep ``step + 2δ`` (two points of the arm are each at
-  most ``δ`` off): so the smooth path keeps ``link_margin`` at every point, not only at the
-  samples. Joint position limits: a blend lies in the convex hull of consecutive waypoints
-  (its lines on the segments, each arc inside the triangle of its tangent points and corner),
-  so it keeps them when the waypoints do; a spline's chords are checked widened by ``err``.
-* **End effector.** For ``line`` and ``reconfigure`` motions, :func:`~swarmplan.collision.
-  ee_path.ee_path_check` on the chords with ``line_tolerance − δ``.
+* **Arm.** The chords are checked with :func:`~swarmplan.planner.motions.check.check_path`, as
+  every motion is, the arm exactly (proven clearance along straight joint lines between the
+  samples) by a checker with margin ``link_margin + δ``, whose self pairs keep ``step + 2δ``
+  (two points of the arm are each at most ``δ`` off): so the smooth path keeps ``link_margin``
+  at every point, not only at the samples. Joint position limits: a blend lies in the convex
+  hull of consecutive waypoints (its lines on the segments, each arc inside the triangle of its
+  tangent points and corner), so it keeps them when the waypoints do; a spline's chords are
+  checked widened by ``err``.
+* **End effector.** For ``line`` and ``reconfigure`` motions, the same check keeps the end
+  effector on the chords within ``line_tolerance − δ`` of its segment or target.
 
 A smooth path that fails is rejected (the reason is kept), and the next candidate is tried:
 the faster of spline and blend, then the other, then blends with a tenth and a hundredth of the
@@ -49,8 +49,8 @@ import numpy as np
 
 from swarmplan.collision import ArmChecker
 from swarmplan.collision.bounds import ee_lever_arms
-from swarmplan.collision.ee_path import ee_path_check
 from swarmplan.collision.motion import motion_step
+from swarmplan.planner.motions.check import check_path, motion_ends
 from swarmplan.planner.result import Motion
 from swarmplan.planner.stages import Stages
 from swarmplan.planner.timing.methods import ToppraError, time_parametrize
@@ -83,10 +83,6 @@ class _Checks:
         return np.maximum(self.world.checker.lever_arms, ee_lever_arms(self.world.robot))
 
     @cached_property
-    def ee_levers(self) -> np.ndarray:
-        return ee_lever_arms(self.world.robot)
-
-    @cached_property
     def checker(self) -> ArmChecker:
         base, delta = self.world.checker, self.allowance
         margin = base.link_margin + delta
@@ -103,16 +99,6 @@ class _Checks:
 def chord_allowance(link_margin: float, line_tolerance: float) -> float:
     """``δ`` [m]: :data:`CHORD_ALLOWANCE` × min(the motion check's step, line_tolerance) [m]."""
     return CHORD_ALLOWANCE * min(motion_step(link_margin), line_tolerance)
-
-
-def _segment(world: World, motion: Motion) -> tuple[np.ndarray, np.ndarray]:
-    """The segment (or point) the end effector must stay near, as in ``checked_motion``."""
-    W = motion.waypoints
-    robot, targets = world.robot, world.targets
-    a = robot.fk(W[0]) if motion.start is None else targets[motion.start]
-    if motion.kind == "reconfigure":
-        return a, a
-    return a, (robot.fk(W[-1]) if motion.end is None else targets[motion.end])
 
 
 def check_timed(
@@ -136,9 +122,13 @@ def check_timed(
     if outside.any():
         joint = robot.joint_names[int(np.flatnonzero(outside.any(axis=0))[0])]
         return f"leaves joint {joint}'s position limits", -np.inf, np.inf, len(Q)
-    arm = checks.checker.motion_clear(Q)
-    if not arm.clear:
-        c = arm.first_collision
+    kind = motion.kind
+    a, b = motion_ends(checks.world, kind, motion.start, motion.end, motion.waypoints)
+    tolerance = checks.line_tolerance - delta
+    check = check_path(checks.checker, Q, kind, a, b, tolerance, stop_at_arm=True)
+    clearance = check.clearance_bound - delta
+    if not check.arm_clear:
+        c = check.first_collision
         margin = f"link_margin + {delta * 1e3:.3g} mm"
         if c is None or not c.proven:
             what = "its clearance cannot be proven to keep " + margin
@@ -146,23 +136,20 @@ def check_timed(
             what = f"the arm comes too close to itself ({c.link} vs {c.obstacle})"
         else:
             what = f"{c.link} comes closer than {margin} to {c.obstacle}"
-        return what, float(arm.clearance_bound) - delta, np.nan, len(Q)
-    clearance = float(arm.clearance_bound) - delta
-    if motion.kind == "free":
+        return what, clearance, np.nan, len(Q)
+    if check.ee is None:  # a free motion: nothing claimed about the end effector
         return None, clearance, np.nan, len(Q)
-    a, b = _segment(checks.world, motion)
-    tolerance = checks.line_tolerance - delta
-    ee = ee_path_check(robot, checks.ee_levers, Q, a, b, tolerance)
-    if not ee.within:
-        what = "its segment" if motion.kind == "line" else "its target"
+    line_error = check.line_error + delta
+    if not check.within:
+        what = "its segment" if kind == "line" else "its target"
         return (
-            f"the end effector leaves {what} by {ee.max_deviation * 1e3:.3g} mm, more than "
-            f"line_tolerance − {delta * 1e3:.3g} mm",
+            f"the end effector leaves {what} by {check.ee.max_deviation * 1e3:.3g} mm, more "
+            f"than line_tolerance − {delta * 1e3:.3g} mm",
             clearance,
-            float(ee.max_deviation) + delta,
+            line_error,
             len(Q),
         )
-    return None, clearance, float(ee.deviation_bound) + delta, len(Q)
+    return None, clearance, line_error, len(Q)
 
 
 def _candidates(W: np.ndarray, limits: JointLimits, method: str, budget: float, spent: list):
