@@ -9,10 +9,11 @@ path (:func:`~swarmplan.planner.timing.timed_plan.check_timed`). A path is strai
 lines between its waypoints, and it is checked at every point of them, not only at the samples:
 
 * **Arm.** The whole arm keeps the checker's ``link_margin`` from the obstacles and does not
-  touch itself, proven between samples: exactly (:func:`~swarmplan.collision.motion.
-  motion_clear`: the measured minimum, the proven bound and the first collision) or, for the
-  many candidate checks, coarse to fine (:func:`~swarmplan.collision.motion.motion_clear_fast`:
-  only whether it is clear and the first segment that is not). A timed path's chords are
+  touch itself, proven between samples: exactly
+  (:func:`~swarmplan.collision.motion.motion_clear`: the measured minimum, the proven bound and
+  the first collision) or, for the many candidate checks, coarse to fine
+  (:func:`~swarmplan.collision.motion.motion_clear_fast`: only whether it is clear and the
+  first segment that is not). A timed path's chords are
   checked by a checker whose margin is widened by the chord allowance.
 * **End effector.** For a ``line`` motion it stays within ``tolerance`` of its segment
   ``a → b``, for a ``reconfigure`` motion within ``tolerance`` of its target ``a``, proven
@@ -112,8 +113,9 @@ def check_path(
         b: End of the segment [m].
         tolerance: Largest distance of the end effector from its segment [m] (positive; not
             used for a free motion).
-        fast: Check the arm coarse to fine (:func:`~swarmplan.collision.motion.
-            motion_clear_fast`), for candidates, instead of exactly.
+        fast: Check the arm coarse to fine, as for candidates
+            (:meth:`~swarmplan.collision.arm.ArmChecker.motion_is_clear`), instead of exactly
+            (:meth:`~swarmplan.collision.arm.ArmChecker.motion_clear`).
         stop_at_arm: Skip the end-effector check when the arm is not clear.
 
     Returns:
