@@ -21,7 +21,7 @@ from conftest import ROBOTS, SCENES
 
 from swarmplan.cli import main
 
-BAD = Path(__file__).parent / "data" / "bad"
+BAD = Path(__file__).parents[1] / "data" / "bad"
 
 BASE = {
     "name": "three",

@@ -18,7 +18,7 @@ from swarmplan.cli import main
 from swarmplan.planner.setup import scene_distance_matrix
 from swarmplan.scene import load_scene
 
-DATA = Path(__file__).parent / "data" / "collision"
+DATA = Path(__file__).parents[1] / "data" / "collision"
 
 
 def scene_doc(obstacles, targets=None, collision=None):

@@ -15,7 +15,7 @@ from swarmplan.planner.setup import build_obstacles
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
 from swarmplan.scene.shapes import obstacle_transform
 
-DATA = Path(__file__).parent / "data" / "collision"
+DATA = Path(__file__).parents[1] / "data" / "collision"
 BOX_STL = DATA / "box_40x60x80mm.stl"
 TOL = 1e-9
 

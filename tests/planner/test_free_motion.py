@@ -16,7 +16,7 @@ from ompl import util as ou
 from swarmplan.planner.free_motion import FreeMotionSettings, FreePath, plan_free_motion
 
 HERE = Path(__file__).resolve().parent
-URDF = HERE.parent / "robots" / "table1_arm.urdf"
+URDF = HERE.parents[1] / "robots" / "table1_arm.urdf"
 
 
 # -- scenes ---------------------------------------------------------------------------------------

@@ -14,6 +14,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 import pytest
+
 from independent.check_plan import check_plan, dense_samples
 from independent.held_karp import held_karp
 from independent.random_scenes import DH_TABLE, URDF, build_scene, generate_scene

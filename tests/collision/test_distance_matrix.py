@@ -18,7 +18,7 @@ from swarmplan.collision.segments import segment_obstacle_distances
 from swarmplan.planner.setup import build_obstacles
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
 
-DATA = Path(__file__).parent / "data" / "collision"
+DATA = Path(__file__).parents[1] / "data" / "collision"
 
 SHAPES = [
     Cylinder("post", np.array([0.15, 0.21]), 0.02, 0.0, 0.25),

@@ -17,7 +17,7 @@ from paper_data import TABLE2_DEG, TABLE2_INITIAL_DEG
 
 from swarmplan.errors import InputError
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PAPER_SCENE = ROOT / "scenes" / "paper.toml"
 FIXTURE_ORDER = (0, 1, 2)
 STEPS = 12  # waypoints per motion, both ends included

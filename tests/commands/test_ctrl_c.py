@@ -2,8 +2,8 @@
 
 Subprocesses get SIGINT early (while the heavy modules load: numpy, Pinocchio, and through
 a DH table yourdfpy and trimesh, whose import guards used to swallow it) and mid-run (while
-the planner works). In-process: :func:`swarmplan.io.interrupts.held_interrupts` keeps a Ctrl-C
-that arrives inside its block and raises it after.
+the planner works). The in-process :func:`swarmplan.io.interrupts.held_interrupts` is tested
+in ``tests/io/test_interrupts.py``.
 """
 
 from __future__ import annotations
@@ -17,8 +17,6 @@ from pathlib import Path
 
 import pytest
 from conftest import ROBOTS, SCENES
-
-from swarmplan.io.interrupts import held_interrupts
 
 
 def dh_scene(tmp_path: Path) -> Path:
@@ -98,16 +96,6 @@ def test_commands_do_not_import_trimesh_unless_needed():
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0 and run.stdout.strip().endswith("False False"), run.stderr
-
-
-def test_held_interrupts_raise_after_the_block():
-    done = []
-    with pytest.raises(KeyboardInterrupt), held_interrupts():
-        os.kill(os.getpid(), signal.SIGINT)
-        time.sleep(0.05)
-        done.append("the block ran to its end")
-    assert done == ["the block ran to its end"]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_a_ctrl_c_wrapped_in_another_exception_is_still_a_ctrl_c(monkeypatch, capsys):

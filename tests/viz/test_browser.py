@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_viz_plan import write_fixture_plan
+from test_replay import write_fixture_plan
 
 from swarmplan.viz.browser import CHROMIUM as DEBIAN_CHROMIUM
 from swarmplan.viz.browser import CHROMIUM_ARGS

@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 import umsgpack
 from paper_data import TABLE2_DEG
-from test_viz_plan import FIXTURE_ORDER, STEPS, write_fixture_plan
+from test_replay import FIXTURE_ORDER, STEPS, write_fixture_plan
 
 from swarmplan.errors import InputError
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
