@@ -90,3 +90,9 @@ TABLE3_ERR_MM = np.array(
 )
 
 PAPER_TOUR_LENGTH_MM = 2122.6391
+
+# The paper's 18 blocked pairs among the 15 Table-3 targets (0-based), margin 0.
+PAPER_BLOCKED = [
+    (0, 2), (0, 4), (0, 5), (1, 5), (1, 6), (1, 7), (1, 13), (1, 14), (2, 6),
+    (2, 10), (2, 14), (3, 6), (3, 10), (4, 7), (4, 10), (4, 11), (4, 12), (5, 10),
+]  # fmt: skip

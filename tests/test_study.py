@@ -7,7 +7,6 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
-from conftest import SCENES
 
 from swarmplan.cli import main
 from swarmplan.planner.setup import tour_problem
@@ -20,6 +19,7 @@ from swarmplan.study import (
     summarise,
 )
 from swarmplan.tour import MacoSettings
+from tests.helpers import SCENES
 
 PAPER = str(SCENES / "paper.toml")
 FAST = ["--iterations", "15", "--ants", "24", "--workers", "1"]

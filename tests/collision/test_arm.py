@@ -8,11 +8,11 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pinocchio as pin
 import pytest
-from paper_data import TABLE2_DEG
 
 from swarmplan.collision import ArmChecker, lever_arms, motion_samples, motion_step
 from swarmplan.planner.setup import arm_checker, build_obstacles
 from swarmplan.scene import Box, Cylinder
+from tests.paper_data import TABLE2_DEG
 
 A = Cylinder("cylinder A", np.array([0.15, 0.21]), 0.02, 0.0, 0.25)
 B = Cylinder("cylinder B", np.array([0.25, 0.10]), 0.02, 0.0, 0.20)
@@ -21,9 +21,8 @@ FOLDED = np.array([0.0, 0.0, 1.57, 2.35, 1.39])  # link 5 folded back onto link 
 
 @pytest.fixture(scope="module")
 def robot():
-    from conftest import ROBOTS
-
     from swarmplan.robot import Robot
+    from tests.helpers import ROBOTS
 
     return Robot.from_urdf(ROBOTS / "table1_arm.urdf", ee_frame="tool")
 

@@ -12,7 +12,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import trimesh
-from conftest import ROBOTS, SCENES
 from scipy.optimize import minimize
 
 from swarmplan.collision import ArmChecker
@@ -20,6 +19,7 @@ from swarmplan.collision.arm import PARALLEL_MIN_BATCH, convex_hull
 from swarmplan.planner.setup import arm_checker, build_obstacles
 from swarmplan.robot import Robot
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere, load_scene
+from tests.helpers import ROBOTS, SCENES
 
 SCENE_FILES = {"ur5": "ur5_cell.toml", "panda": "panda_shelf.toml"}
 N_RANDOM = 200  # mesh checks cost ~1-2 ms each

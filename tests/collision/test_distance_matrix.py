@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
@@ -17,8 +15,9 @@ from swarmplan.collision.broad_phase import (
 from swarmplan.collision.segments import segment_obstacle_distances
 from swarmplan.planner.setup import build_obstacles
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
+from tests import helpers
 
-DATA = Path(__file__).parents[1] / "data" / "collision"
+DATA = helpers.DATA / "collision"
 
 SHAPES = [
     Cylinder("post", np.array([0.15, 0.21]), 0.02, 0.0, 0.25),

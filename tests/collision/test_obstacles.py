@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import coal
 import numpy as np
 import pytest
@@ -14,8 +12,9 @@ from swarmplan.geometry import rotation_from_rpy
 from swarmplan.planner.setup import build_obstacles
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
 from swarmplan.scene.shapes import obstacle_transform
+from tests import helpers
 
-DATA = Path(__file__).parents[1] / "data" / "collision"
+DATA = helpers.DATA / "collision"
 BOX_STL = DATA / "box_40x60x80mm.stl"
 TOL = 1e-9
 

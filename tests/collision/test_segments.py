@@ -12,6 +12,7 @@ from swarmplan.collision import CONTACT_TOLERANCE, segment_clear
 from swarmplan.geometry import rotation_from_rpy
 from swarmplan.planner.setup import build_obstacles, scene_distance_matrix
 from swarmplan.scene import Box, Cylinder, Sphere
+from tests.paper_data import PAPER_BLOCKED
 
 TOL = 1e-9  # the acceptance: analytic cases to 1e-9 m
 
@@ -20,12 +21,6 @@ A = Cylinder("cylinder A", np.array([0.15, 0.21]), 0.02, 0.0, 0.25)
 B = Cylinder("cylinder B", np.array([0.25, 0.10]), 0.02, 0.0, 0.20)
 AXIS_A = np.array([0.15, 0.21, 0.0])
 AXIS_B = np.array([0.25, 0.10, 0.0])
-
-# The paper's 18 blocked pairs among the 15 Table-3 targets (0-based), margin 0.
-PAPER_BLOCKED = [
-    (0, 2), (0, 4), (0, 5), (1, 5), (1, 6), (1, 7), (1, 13), (1, 14), (2, 6),
-    (2, 10), (2, 14), (3, 6), (3, 10), (4, 7), (4, 10), (4, 11), (4, 12), (5, 10),
-]  # fmt: skip
 
 
 @pytest.fixture(scope="module")

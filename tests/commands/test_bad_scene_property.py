@@ -16,12 +16,12 @@ import tempfile
 from pathlib import Path
 
 import pytest
-import toml_writer
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_hardening import BASE
 
 from swarmplan.cli import main
+from tests import toml_writer
+from tests.commands.small_scene import BASE
 
 FIELDS = [
     "name",

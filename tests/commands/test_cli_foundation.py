@@ -8,10 +8,10 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, SCENES
-from paper_data import TABLE2_DEG, TABLE3_ACTUAL_MM
 
 from swarmplan.cli import main
+from tests.helpers import ROBOTS, SCENES
+from tests.paper_data import TABLE2_DEG, TABLE3_ACTUAL_MM
 
 
 def test_fk_acceptance_command(capsys):

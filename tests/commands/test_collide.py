@@ -6,19 +6,18 @@ import json
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
-import toml_writer
-from conftest import ROBOTS, SCENES
-from test_segments import PAPER_BLOCKED
 
 from swarmplan.cli import main
 from swarmplan.planner.setup import scene_distance_matrix
 from swarmplan.scene import load_scene
+from tests import helpers, toml_writer
+from tests.helpers import ROBOTS, SCENES
+from tests.paper_data import PAPER_BLOCKED
 
-DATA = Path(__file__).parents[1] / "data" / "collision"
+DATA = helpers.DATA / "collision"
 
 
 def scene_doc(obstacles, targets=None, collision=None):

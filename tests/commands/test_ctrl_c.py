@@ -16,7 +16,8 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import ROBOTS, SCENES
+
+from tests.helpers import ROBOTS, SCENES
 
 
 def dh_scene(tmp_path: Path) -> Path:
@@ -36,12 +37,7 @@ def _default_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-@pytest.fixture(autouse=True)
-def python_handles_sigint():
-    """In this process too: Python's own SIGINT handler for the length of each test."""
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, previous)
+pytestmark = pytest.mark.usefixtures("python_handles_sigint")  # in this process too
 
 
 def start(argv: list[str], cwd: Path) -> subprocess.Popen:

@@ -7,7 +7,6 @@ scenes (URDFs, DH tables, study files) live in ``tests/data/bad/``.
 
 from __future__ import annotations
 
-import copy
 import errno
 import json
 import os
@@ -16,23 +15,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import toml_writer
-from conftest import ROBOTS, SCENES
 
 from swarmplan.cli import main
+from tests import toml_writer
+from tests.commands.small_scene import BASE, write_scene
+from tests.helpers import DATA, SCENES
 
-BAD = Path(__file__).parents[1] / "data" / "bad"
-
-BASE = {
-    "name": "three",
-    "units": "mm",
-    "robot": {
-        "urdf": str(ROBOTS / "table1_arm.urdf"),
-        "ee_frame": "tool",
-        "start": [-80, 30, -30, -45, -80],
-    },
-    "targets": {"points": [[400, 0, 60], [265, 52, 115], [300, -100, 100]]},
-}
+BAD = DATA / "bad"
 
 
 def strict_loads(text: str):
@@ -42,15 +31,6 @@ def strict_loads(text: str):
         raise ValueError(f"non-standard JSON constant {constant}")
 
     return json.loads(text, parse_constant=refuse)
-
-
-def write_scene(tmp_path: Path, change=None, name: str = "scene.toml", text: str | None = None):
-    doc = copy.deepcopy(BASE)
-    if change is not None:
-        change(doc)
-    path = tmp_path / name
-    path.write_text(text if text is not None else toml_writer.dumps(doc), encoding="utf-8")
-    return path
 
 
 def run_cli(capsys, argv):

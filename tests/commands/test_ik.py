@@ -8,14 +8,14 @@ import tomllib
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, SCENES
-from toml_writer import dumps
 
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
 from swarmplan.ik import DLSSettings, PSOSettings, QPSOSettings
 from swarmplan.scene import load_scene
 from swarmplan.scene.solver_sections import IKSettings
+from tests.helpers import ROBOTS, SCENES
+from tests.toml_writer import dumps
 
 PAPER = tomllib.loads((SCENES / "paper.toml").read_text())
 PAPER["robot"]["urdf"] = str(ROBOTS / "table1_arm.urdf")

@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import ROBOTS, SCENES
 
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
 from swarmplan.scene import load_scene
 from swarmplan.scene.solver_sections import OrderSettings
+from tests.helpers import ROBOTS, SCENES
 
 OPTIMUM_MM = 1931.7726
 

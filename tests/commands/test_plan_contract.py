@@ -7,7 +7,7 @@ import json
 import subprocess
 import sys
 
-from conftest import SCENES
+from tests.helpers import SCENES
 
 
 def _plan(tmp_path, name: str, seed: int) -> subprocess.CompletedProcess:

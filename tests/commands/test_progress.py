@@ -5,10 +5,9 @@ from __future__ import annotations
 import io
 import json
 
-from test_hardening import write_scene
-
 from swarmplan.cli import main
 from swarmplan.commands.progress import StageProgress
+from tests.commands.small_scene import write_scene
 
 
 class Clock:

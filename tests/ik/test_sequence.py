@@ -7,7 +7,6 @@ import io
 
 import numpy as np
 import pytest
-from paper_data import TABLE2_DEG, TABLE2_INITIAL_DEG, TABLE3_ERR_MM
 
 from swarmplan.errors import InputError
 from swarmplan.ik import QPSOSettings, solve_sequence
@@ -18,6 +17,7 @@ from swarmplan.ik.tables import (
     table3_csv,
     total_movement_deg,
 )
+from tests.paper_data import TABLE2_DEG, TABLE2_INITIAL_DEG, TABLE3_ERR_MM
 
 PAPER_TOTAL_DEG = 2100.817  # Σ|Δθ| of Table 2 from its Initial row
 

@@ -15,15 +15,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from independent.check_plan import check_plan, dense_samples
-from independent.held_karp import held_karp
-from independent.random_scenes import DH_TABLE, URDF, build_scene, generate_scene
-from independent.robot_model import Kinematics, load_urdf
-from independent.robots import example_robot_data_files, load_robot, model_from_dh
-from independent.scene_file import read_scene
-from independent.shapes import cover, exact_distance, signed_distance_to
-from independent.table1_ik import Table1Arm
-from independent.world import ArmWorld
+from tests.independent.check_plan import check_plan, dense_samples
+from tests.independent.held_karp import held_karp
+from tests.independent.random_scenes import DH_TABLE, URDF, build_scene, generate_scene
+from tests.independent.robot_model import Kinematics, load_urdf
+from tests.independent.robots import example_robot_data_files, load_robot, model_from_dh
+from tests.independent.scene_file import read_scene
+from tests.independent.shapes import cover, exact_distance, signed_distance_to
+from tests.independent.table1_ik import Table1Arm
+from tests.independent.world import ArmWorld
 
 JOINTS = ["joint1", "joint2", "joint3", "joint4", "joint5"]
 
@@ -168,8 +168,8 @@ SHAPES = [
 @pytest.mark.parametrize("kind,shape", SHAPES)
 def test_sphere_covers_bound_coal_distances(kind, shape):
     """lower ≤ coal distance ≤ upper for random placements against each obstacle type."""
-    from independent.shapes import coal_shape
-    from independent.transforms import make_transform, rpy_matrix
+    from tests.independent.shapes import coal_shape
+    from tests.independent.transforms import make_transform, rpy_matrix
 
     rng = np.random.default_rng(2)
     c = cover(kind, **shape)
@@ -193,8 +193,8 @@ def test_mesh_cover_bounds_coal_distance():
     model, _ = _urdf_of("ur5")
     g = next(g for g in model.geometries if g.link == "upper_arm_link")
     c = cover("mesh", vertices=g.vertices, faces=g.faces)
-    from independent.shapes import coal_shape
-    from independent.transforms import make_transform
+    from tests.independent.shapes import coal_shape
+    from tests.independent.transforms import make_transform
 
     mesh = coal_shape("mesh", vertices=g.vertices, faces=g.faces)
     post = coal.Cylinder(0.04, 0.25)

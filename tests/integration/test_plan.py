@@ -17,13 +17,13 @@ import shutil
 
 import numpy as np
 import pytest
-from conftest import SCENES
-from independent.check_trajectory import check_trajectory, read_limits
-from paper_data import PAPER_TOUR_LENGTH_MM
 
 from swarmplan.cli import main
 from swarmplan.robot import Robot
 from swarmplan.scene import load_scene
+from tests.helpers import SCENES
+from tests.independent.check_trajectory import check_trajectory, read_limits
+from tests.paper_data import PAPER_TOUR_LENGTH_MM
 
 LINK_RADIUS_MM = 10.0
 
@@ -175,7 +175,7 @@ def _waypoint_trapezoids_s(plan: dict, out) -> float:
     All joints follow ``Δq · σ(t)``: ``σ̇ ≤ min_j vmax_j / |Δq_j|``, ``σ̈ ≤ min_j amax_j /
     |Δq_j|``, one trapezoid in σ from 0 to 1 per line; plus the plan's dwells.
     """
-    from independent.check_plan import _Context
+    from tests.independent.check_plan import _Context
 
     ctx = _Context(plan, out / "plan.json")
     vmax, amax = read_limits(ctx)

@@ -15,10 +15,10 @@ import tomllib
 
 import numpy as np
 import pytest
-from conftest import SCENES
-from independent.check_plan import check_plan
 
 from swarmplan.cli import main
+from tests.helpers import SCENES
+from tests.independent.check_plan import check_plan
 
 CLUTTER = {
     # scene: (the clutter obstacle, least blocked pairs, the arm comes closer than this [unit])

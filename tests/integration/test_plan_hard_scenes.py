@@ -11,11 +11,11 @@ from __future__ import annotations
 import json
 
 import pytest
-from conftest import SCENES
-from independent.check_plan import check_plan
 
 from swarmplan.cli import main
 from swarmplan.tour import lkh_available
+from tests.helpers import SCENES
+from tests.independent.check_plan import check_plan
 
 
 @pytest.fixture(scope="module", params=["pillars24", "forest30"])

@@ -12,24 +12,19 @@ The checker also judges today's plans of the repository's scenes.
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import multiprocessing
 import os
 import re
-import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-from conftest import SCENES
-from independent.check_plan import CheckReport, check_plan
-from independent.check_trajectory import check_trajectory
-from independent.random_scenes import generate_scene
 
-from swarmplan.cli import main
+from tests.helpers import SCENES
+from tests.independent.check_trajectory import check_trajectory
+from tests.independent.random_scenes import generate_scene
+from tests.integration.checked_plans import Run, plan_and_check
 
 SEEDS = range(20)
 # The planner of 2026-12-15 (39f2478) on these seeds: exit 0 while line motions leave their
@@ -45,38 +40,6 @@ REASON = re.compile(
     r"\b(collides|collision|unreachable|not clear|clearance|blocked|cannot|impossible|fails"
     r"|leaves|exceeds|no (clear|configuration|path|motion|way))\b"
 )
-
-
-@dataclass
-class Run:
-    seed: int | str
-    scene: Path
-    out: Path
-    code: int
-    stderr: str
-    seconds: float
-    report: CheckReport | None
-    check_seconds: float = 0.0
-
-    def line(self) -> str:
-        head = f"{self.seed}: exit {self.code} in {self.seconds:.1f} s"
-        if self.report is not None:
-            head += f" (check {self.check_seconds:.1f} s)"
-        if self.report is None:
-            return f"{head}; {self.stderr.strip()}"
-        return f"{head}; {self.report.summary()}"
-
-
-def plan_and_check(scene: Path, out: Path, *extra: str, seed: int | str = "") -> Run:
-    stderr = io.StringIO()
-    t0 = time.perf_counter()
-    with contextlib.redirect_stderr(stderr), contextlib.redirect_stdout(io.StringIO()):
-        code = main(["plan", str(scene), "--out", str(out), *extra])
-    seconds = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    report = check_plan(out / "plan.json") if code == 0 else None
-    check_seconds = time.perf_counter() - t0
-    return Run(seed, scene, out, code, stderr.getvalue(), seconds, report, check_seconds)
 
 
 def false_target_claims(run: Run) -> list[str]:

@@ -5,9 +5,10 @@ complete and passes the independent checks of the plan and of its timed trajecto
 from __future__ import annotations
 
 import pytest
-from independent.check_trajectory import check_trajectory
-from independent.random_cells import generate_cell
-from test_random_scenes import plan_and_check
+
+from tests.independent.check_trajectory import check_trajectory
+from tests.independent.random_cells import generate_cell
+from tests.integration.checked_plans import plan_and_check
 
 CELLS = [("ur5", seed) for seed in range(1, 4)] + [("panda", seed) for seed in range(1, 4)]
 

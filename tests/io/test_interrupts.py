@@ -13,13 +13,7 @@ import pytest
 
 from swarmplan.io.interrupts import held_interrupts
 
-
-@pytest.fixture(autouse=True)
-def python_handles_sigint():
-    """In this process too: Python's own SIGINT handler for the length of each test."""
-    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
-    yield
-    signal.signal(signal.SIGINT, previous)
+pytestmark = pytest.mark.usefixtures("python_handles_sigint")  # in this process too
 
 
 def test_held_interrupts_raise_after_the_block():

@@ -13,9 +13,6 @@ import xml.etree.ElementTree as ET
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, SCENES
-from independent.robots import example_robot_data_files
-from toml_writer import dumps
 
 from swarmplan.cli import main
 from swarmplan.errors import RobotError, SceneError
@@ -23,6 +20,9 @@ from swarmplan.planner.setup import DEFAULT_ACCELERATION_PER_VELOCITY, joint_lim
 from swarmplan.robot import Robot
 from swarmplan.robot.dh import load_dh_table
 from swarmplan.scene import load_scene
+from tests.helpers import ROBOTS, SCENES
+from tests.independent.robots import example_robot_data_files
+from tests.toml_writer import dumps
 
 PAPER = tomllib.loads((SCENES / "paper.toml").read_text())
 PAPER["robot"]["urdf"] = str(ROBOTS / "table1_arm.urdf")

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROBOTS
 
 from swarmplan.planner.line_tracking import track_line
 from swarmplan.robot import Robot
+from tests.helpers import ROBOTS
 
 
 def _nearby_pair(robot: Robot, rng: np.random.Generator, spread: float):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import SCENES
 
 from swarmplan.commands import plan as plan_command
 from swarmplan.planner import parallel
@@ -14,6 +13,7 @@ from swarmplan.planner.setup import (
     scene_distance_matrix,
 )
 from swarmplan.scene import load_scene
+from tests.helpers import SCENES
 
 
 def test_workers_give_the_same_sets():

@@ -11,11 +11,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import SCENES
-from independent.robot_model import Kinematics
-from independent.robots import load_robot
-from independent.scene_file import read_scene
-from independent.world import ArmWorld
 
 from swarmplan.planner.motions import checked_motion
 from swarmplan.planner.setup import (
@@ -28,6 +23,11 @@ from swarmplan.planner.setup import (
 from swarmplan.planner.timing import time_parametrize
 from swarmplan.planner.trajectory import chord_allowance, time_plan
 from swarmplan.scene import load_scene
+from tests.helpers import SCENES
+from tests.independent.robot_model import Kinematics
+from tests.independent.robots import load_robot
+from tests.independent.scene_file import read_scene
+from tests.independent.world import ArmWorld
 
 DEG = np.pi / 180
 # A free motion of the paper arm around cylinder A (found by a seeded random search): its

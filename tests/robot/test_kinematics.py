@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import ROBOTS
-from paper_data import TABLE2_DEG, TABLE3_ACTUAL_MM, TABLE3_ERR_MM, TABLE3_TARGET_MM
 
 from swarmplan.errors import FrameError, RobotError
 from swarmplan.robot import Robot
 from swarmplan.robot.dh import DHJoint, DHTable, dh_matrix, load_dh_table, urdf_string
+from tests.helpers import ROBOTS
+from tests.paper_data import TABLE2_DEG, TABLE3_ACTUAL_MM, TABLE3_ERR_MM, TABLE3_TARGET_MM
 
 
 def test_table2_rows_reach_table3_actual_positions(table1_robot):

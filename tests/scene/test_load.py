@@ -7,14 +7,14 @@ import tomllib
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, SCENES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from toml_writer import dumps
 
 from swarmplan.cli import main
 from swarmplan.errors import SceneError
 from swarmplan.scene import Cylinder, load_scene
+from tests.helpers import ROBOTS, SCENES
+from tests.toml_writer import dumps
 
 PAPER = tomllib.loads((SCENES / "paper.toml").read_text())
 PAPER["robot"]["urdf"] = str(ROBOTS / "table1_arm.urdf")  # scenes written to tmp dirs

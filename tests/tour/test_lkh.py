@@ -156,10 +156,9 @@ def test_order_reports_the_lkh_reference_beyond_the_exact_solver(capsys):
     a separate LKH solve of the same problem."""
     import json
 
-    from conftest import SCENES
-
     from swarmplan.cli import main
     from swarmplan.scene import load_scene
+    from tests.helpers import SCENES
 
     scene_file = SCENES / "forest30.toml"
     assert main(["order", str(scene_file), "--json"]) == 0
@@ -177,9 +176,8 @@ def test_order_reports_the_lkh_reference_beyond_the_exact_solver(capsys):
 def test_order_without_elkai_says_how_to_get_a_reference(monkeypatch, capsys):
     import json
 
-    from conftest import SCENES
-
     from swarmplan.cli import main
+    from tests.helpers import SCENES
 
     monkeypatch.setitem(sys.modules, "elkai", None)
     assert main(["order", str(SCENES / "forest30.toml"), "--json"]) == 0

@@ -80,9 +80,8 @@ def test_tuned_preset_finds_the_paper_optimum(paper_problem, paper_optimum):
 
 
 def test_tuned_preset_on_a_harder_scene():
-    from conftest import SCENES
-
     from swarmplan.scene import load_scene
+    from tests.helpers import SCENES
 
     problem = tour_problem(load_scene(SCENES / "pillars24.toml"))
     best_known = 2.8309229594098837  # LKH-3 (5 x 20 runs) and long MACO runs agree [m]

@@ -7,7 +7,6 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import SCENES
 
 from swarmplan.errors import InfeasibleError
 from swarmplan.planner.setup import tour_problem
@@ -25,6 +24,7 @@ from swarmplan.tour.dense_colony import _DenseColony
 from swarmplan.tour.maco import REFERENCE_MIN_N, _colony
 from swarmplan.tour.neighbour_search import changed_targets, neighbour_two_opt, search_scale
 from swarmplan.tour.neighbours import candidate_lists
+from tests.helpers import SCENES
 
 BEST_KNOWN = {"pillars24": 2.8309229594098837, "forest30": 2.911932240396004}
 """Best known tours [m]: LKH-3 (5 seeds x 20 runs) and 5 long MACO runs agree on them."""

@@ -29,11 +29,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from test_replay import write_fixture_plan
 
 from swarmplan.viz.browser import CHROMIUM as DEBIAN_CHROMIUM
 from swarmplan.viz.browser import CHROMIUM_ARGS
 from swarmplan.viz.colors import OBSTACLE_RGB, ROBOT_RGB, TARGET_RGB
+from tests.viz.fixture_plan import write_fixture_plan
 
 pytestmark = pytest.mark.browser
 

@@ -20,8 +20,6 @@ import urllib.request
 import numpy as np
 import pytest
 import umsgpack
-from paper_data import TABLE2_DEG
-from test_replay import FIXTURE_ORDER, STEPS, write_fixture_plan
 
 from swarmplan.errors import InputError
 from swarmplan.scene import Box, Cylinder, Mesh, Sphere
@@ -42,6 +40,8 @@ from swarmplan.viz import (
 )
 from swarmplan.viz.colors import rgb_to_int
 from swarmplan.viz.shapes import obstacle_geometry
+from tests.paper_data import TABLE2_DEG
+from tests.viz.fixture_plan import FIXTURE_ORDER, STEPS, write_fixture_plan
 
 
 # -- helpers ----------------------------------------------------------------------------------
