@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Install what the real-browser test (tests/test_browser.py) needs:
+# Install what the real-browser test (tests/viz/test_browser.py) needs:
 #   - Debian's chromium (/usr/bin/chromium) through apt-get, and
 #   - Playwright's Python package into the project's .venv (pip).
 # It never runs `playwright install` (that downloads a browser build; we use Debian's).

@@ -4,7 +4,7 @@
 
 Uses Debian's Chromium through Playwright (``bash scripts/install_browser.sh``), waits until the
 meshcat scene and its animation have arrived, scrubs the animation to ``--at`` seconds and
-writes a 1000×700 PNG. For the docs; the real-browser test is ``tests/test_browser.py``.
+writes a 1000×700 PNG. For the docs; the real-browser test is ``tests/viz/test_browser.py``.
 """
 
 from __future__ import annotations
