@@ -12,14 +12,14 @@ import itertools
 import numpy as np
 import pinocchio as pin
 import pytest
-from independent.robot_model import Kinematics
-from independent.robots import load_robot
-from independent.scene_file import read_scene
-from independent.world import ArmWorld
 
 from swarmplan.collision import ArmChecker
 from swarmplan.planner.motions.check import check_path, motion_ends
 from swarmplan.planner.world import World
+from tests.independent.robot_model import Kinematics
+from tests.independent.robots import load_robot
+from tests.independent.scene_file import read_scene
+from tests.independent.world import ArmWorld
 
 DEG = np.pi / 180
 QA = np.array([0.0, 13.492, -11.141, -11.045, -49.557]) * DEG  # Table 2, target 0

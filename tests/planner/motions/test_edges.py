@@ -17,16 +17,16 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from independent.robot_model import Kinematics
-from independent.robots import load_robot
-from independent.scene_file import read_scene
-from independent.world import ArmWorld
 
 from swarmplan.planner.configurations.sets import ConfigurationSet
 from swarmplan.planner.motions.edges import EdgeBook
 from swarmplan.planner.seeds import Seeds
 from swarmplan.planner.world import World
 from swarmplan.scene import Scene
+from tests.independent.robot_model import Kinematics
+from tests.independent.robots import load_robot
+from tests.independent.scene_file import read_scene
+from tests.independent.world import ArmWorld
 
 PAPER = Path(__file__).resolve().parents[3] / "scenes" / "paper.toml"
 LINK_MARGIN = 1e-3

@@ -1,0 +1,127 @@
+"""Ctrl-C at any moment (issue 13, item 8): exit 130 with one line, no traceback, no outputs.
+
+Subprocesses get SIGINT early (while the heavy modules load: numpy, Pinocchio, and through
+a DH table yourdfpy and trimesh, whose import guards used to swallow it) and mid-run (while
+the planner works). The in-process :func:`swarmplan.io.interrupts.held_interrupts` is tested
+in ``tests/io/test_interrupts.py``.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests.helpers import ROBOTS, SCENES
+
+
+def dh_scene(tmp_path: Path) -> Path:
+    """The paper scene with its arm from the DH table (so trimesh is imported on the way)."""
+    text = (SCENES / "paper.toml").read_text()
+    text = text.replace(
+        'urdf = "../robots/table1_arm.urdf"', f'dh = "{ROBOTS / "table1_arm.toml"}"'
+    )
+    path = tmp_path / "paper_dh.toml"
+    path.write_text(text)
+    return path
+
+
+def _default_sigint() -> None:
+    """In the child, before exec: SIGINT as on a terminal. A runner started in the background
+    of a non-interactive shell ignores SIGINT, and its children would inherit that."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+pytestmark = pytest.mark.usefixtures("python_handles_sigint")  # in this process too
+
+
+def start(argv: list[str], cwd: Path) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "swarmplan.cli", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=cwd,
+        env=env,
+        preexec_fn=_default_sigint,
+    )
+
+
+@pytest.mark.parametrize("delay_s", [0.3, 0.8, 1.5])
+def test_early_ctrl_c_exits_130_with_one_line(tmp_path, delay_s):
+    process = start(["plan", str(dh_scene(tmp_path)), "--out", str(tmp_path / "o")], tmp_path)
+    time.sleep(delay_s)
+    process.send_signal(signal.SIGINT)
+    out, err = process.communicate(timeout=120)
+    assert process.returncode == 130, (out, err)
+    assert err.strip().splitlines() == ["swarmplan plan: interrupted"], err
+    assert not (tmp_path / "o" / "plan.json").exists()
+
+
+def test_mid_run_ctrl_c_exits_130_with_one_line(tmp_path):
+    process = start(
+        ["plan", str(SCENES / "paper.toml"), "--out", str(tmp_path / "o"), "--progress"], tmp_path
+    )
+    assert process.stderr is not None
+    lines = []
+    for line in process.stderr:  # wait until the planner is at work
+        lines.append(line)
+        if "[configurations] started" in line:
+            break
+    time.sleep(0.5)
+    process.send_signal(signal.SIGINT)
+    _, rest = process.communicate(timeout=120)
+    err = "".join(lines) + rest
+    assert process.returncode == 130, err
+    assert "Traceback" not in err
+    assert err.strip().splitlines()[-1] == "swarmplan plan: interrupted"
+    assert not (tmp_path / "o" / "plan.json").exists()
+
+
+def test_commands_do_not_import_trimesh_unless_needed():
+    code = (
+        "import sys; from swarmplan.cli import main; "
+        f"assert main(['check', {str(SCENES / 'paper.toml')!r}]) == 0; "
+        "print('trimesh' in sys.modules, 'yourdfpy' in sys.modules)"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0 and run.stdout.strip().endswith("False False"), run.stderr
+
+
+def test_a_ctrl_c_wrapped_in_another_exception_is_still_a_ctrl_c(monkeypatch, capsys):
+    # Python turns a KeyboardInterrupt inside __set_name__ (a class body being imported) into a
+    # RuntimeError whose cause is the interrupt: exit 130 with the interrupt's line
+    from swarmplan import cli
+    from swarmplan.commands import check
+
+    def interrupted_import(args):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise RuntimeError("Error calling __set_name__ on 'Field' instance") from exc
+
+    monkeypatch.setattr(check, "run", interrupted_import)
+    assert cli.main(["check", str(SCENES / "paper.toml")]) == 130
+    assert capsys.readouterr().err == "swarmplan check: interrupted\n"
+    # a bug of ours is not mistaken for one
+    monkeypatch.setattr(check, "run", lambda args: 1 / 0)
+    assert cli.main(["check", str(SCENES / "paper.toml")]) == 1
+    assert "internal error: ZeroDivisionError" in capsys.readouterr().err
+
+
+def test_the_process_entry_point_exits_130_whatever_follows(tmp_path):
+    # run() leaves with 130 as soon as main returns it, even if the interpreter would end
+    # itself otherwise (here: a KeyboardInterrupt pending in an atexit hook)
+    code = (
+        "import atexit, sys; from swarmplan import cli; "
+        "atexit.register(lambda: (_ for _ in ()).throw(KeyboardInterrupt)); "
+        "cli.main = lambda: 130; cli.run()"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert run.returncode == 130 and run.stderr == "", run.stderr
