@@ -28,7 +28,7 @@ QB = QA + np.array([4.0, 0.0, 0.0, 0.0, 0.0]) * DEG
 TAIL = np.vstack([QA, QB, QB + np.array([0.0, 0.0, 0.0, 12.0, 0.0]) * DEG, QB])
 # segment 0 keeps 5 mm; segment 1 brings link 3 within 5 mm of cylinder A
 THROUGH = np.array([[0, 40, 10, -20, 0], [60, 40, 10, -20, 0], [60, 20, 30, -20, 0]]) * DEG
-# a free motion around cylinder A that keeps 6.55 mm (tests/test_trajectory.py)
+# a free motion around cylinder A that keeps 6.55 mm (tests/planner/test_trajectory.py)
 AROUND_A = (
     np.array(
         [
