@@ -54,6 +54,12 @@ def small_scene(paper_scene):
 
 
 @pytest.fixture(scope="session")
+def make_small(paper_scene):
+    """``make_small(**plan_settings)``: the small cell with other ``[plan]`` settings."""
+    return lambda **plan_settings: small(paper_scene, **plan_settings)
+
+
+@pytest.fixture(scope="session")
 def small_world(small_scene):
     from swarmplan.planner.world import World
 
