@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import replace
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
+from swarmplan.ik import QPSOSettings
 from swarmplan.ik.refine import project_batch
 from swarmplan.planner.configurations import chain as chain_module
 from swarmplan.planner.configurations.chain import rescue, solve_in_order, solve_targets
@@ -179,9 +181,12 @@ def test_without_a_clear_candidate_the_clearest_is_kept(
 
 
 def test_the_rescue_solves_again_with_the_clearance_penalty_and_caches(
-    collided, small_world, small_scene, arm_world, ee_position
+    collided, small_world, small_scene, arm_world, ee_position, monkeypatch
 ):
     sequence, _ = collided
+    # the self-motion ascent cannot free this configuration, so the rescue solves again; with
+    # the fast swarm instead of the paper's (100 particles, 1000 iterations), to be quick
+    monkeypatch.setattr(chain_module, "QPSOSettings", SimpleNamespace(paper=QPSOSettings.fast))
     cache: dict = {}
     out = rescue(small_world, 1, Seeds(), sequence, cache)
     q = out.steps[2].result.q
