@@ -14,7 +14,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-SCENES = Path(__file__).resolve().parents[2] / "scenes"
+ROOT = Path(__file__).resolve().parents[2]
+SCENES = ROOT / "scenes"
+ROBOTS = ROOT / "robots"
+# The same names as tests/conftest.py's, on purpose: pytest imports every directory's
+# conftest.py as the one module ``conftest`` (the last imported wins), and tests in tests/ still
+# ``from conftest import SCENES, ROBOTS`` (issue 16 replaces that with fixtures). Without these,
+# collecting the whole suite would fail in those modules once this file is imported.
 
 KEEP = [0, 1, 10, 9]
 """The paper's targets kept: (400, 0, 60), (265, 52, 115), (312, 87, 193), (355, 100, 258) mm."""
