@@ -209,8 +209,14 @@ def test_select_is_the_least_movement_choice_of_all(seed, n, closed, back, count
     assert chosen.movement == pytest.approx(movement, abs=1e-9)
     assert chosen.order == tuple(order)
     assert chosen.configs == arrivals and chosen.departures == departures  # a unique optimum
-    # the kinds of its legs are the reference's for the same path (stays are no legs)
-    _, _, kinds = price(book, reference[5], n, count)
+    # its own path, priced by the reference's rules, costs the least, with the legs' kinds
+    closing = None
+    if closed and n > 1:  # the return's arrival at the first target
+        (back_leg,) = [g for g in chosen.legs if (g.start, g.end) == (order[-1], order[0])]
+        closing = back_leg.end_config
+    path = stops(order, chosen.configs, chosen.departures, closing, closed, back)
+    priced_total, _, kinds = price(book, path, n, count)
+    assert priced_total == pytest.approx(total, abs=1e-9)
     assert [leg.kind for leg in chosen.legs] == [k for k in kinds if k != "stay"]
 
 
@@ -393,3 +399,20 @@ def test_greedy_takes_the_cheapest_next_join_and_select_is_no_worse(seed):
     assert baseline.movement == pytest.approx(priced[1])
     best = select(book, order, closed, False)
     assert best is not None and total_of(best, book) <= total_of(baseline, book) + 1e-9
+
+
+def test_the_search_checks_only_the_joins_it_uses():
+    # every motion exists: the first shortest path is feasible, and only its joins are checked
+    book = random_book(np.random.default_rng(5), 3, p_ok=1.0)
+    book.kinds = dict.fromkeys(book.kinds, "line")
+    book.line_bound = {key: np.ones_like(v) for key, v in book.line_bound.items()}
+    rounds = []
+    chosen = select(book, [0, 1, 2], False, False, "visits", rounds.append)
+    assert rounds == [1, 2]  # one search, its joins checked; the second finds them all checked
+    asked = [(q[0], q[1], q[1] if q[0] == "reconfigure" else q[2]) for q in book.queries]
+    legs = [(leg.kind, leg.start, leg.end) for leg in chosen.legs]
+    assert asked == legs
+    # against every join of the layers (start, then arrival and departure at each target)
+    sizes = [len(book.sets[t].configurations) for t in (0, 1, 2)]
+    joins = sizes[0] + sum(k * (k - 1) for k in sizes) + sizes[0] * sizes[1] + sizes[1] * sizes[2]
+    assert len(book.queries) <= 3 < joins
