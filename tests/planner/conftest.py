@@ -9,18 +9,11 @@ Independent references come from Pinocchio directly (``ee_position``) and from
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-SCENES = ROOT / "scenes"
-ROBOTS = ROOT / "robots"
-# The same names as tests/conftest.py's, on purpose: pytest imports every directory's
-# conftest.py as the one module ``conftest`` (the last imported wins), and tests in tests/ still
-# ``from conftest import SCENES, ROBOTS`` (issue 16 replaces that with fixtures). Without these,
-# collecting the whole suite would fail in those modules once this file is imported.
+from tests.helpers import SCENES
 
 KEEP = [0, 1, 10, 9]
 """The paper's targets kept: (400, 0, 60), (265, 52, 115), (312, 87, 193), (355, 100, 258) mm."""
@@ -103,10 +96,10 @@ def ee_position():
 @pytest.fixture(scope="session")
 def arm_world():
     """The paper arm among its cylinders, in ``tests/independent`` (no swarmplan code)."""
-    from independent.robot_model import Kinematics
-    from independent.robots import load_robot
-    from independent.scene_file import read_scene
-    from independent.world import ArmWorld
+    from tests.independent.robot_model import Kinematics
+    from tests.independent.robots import load_robot
+    from tests.independent.scene_file import read_scene
+    from tests.independent.world import ArmWorld
 
     spec = read_scene(SCENES / "paper.toml")
     kin = Kinematics(load_robot(spec.robot, spec.path.parent), [f"joint{i}" for i in range(1, 6)])
