@@ -1,4 +1,8 @@
-"""Small rigid-body helpers shared by the robot, the scene shapes and the collision checks."""
+"""Small geometry helpers shared by the robot, the scene shapes, the collision checks and timing.
+
+Rigid-body rotations and transforms, and the one point–segment distance
+(:func:`point_segment_distance`) every layer measures with.
+"""
 
 from __future__ import annotations
 
@@ -44,3 +48,33 @@ def homogeneous(rotation: np.ndarray | None = None, translation: np.ndarray | No
     if translation is not None:
         T[:3, 3] = translation
     return T
+
+
+def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances of points from segments ``a → b``, in any dimension [the points' unit].
+
+    The one point–segment distance of the package: end-effector deviations (3-D, [m]), the broad
+    phase's bounds and joint-space polylines ([rad]) all use it. Each point is projected onto its
+    segment's line, the parameter clipped to [0, 1]; a segment with ``a == b`` is a point.
+
+    Args:
+        points: Points, shape (N, k).
+        a: Segment starts: shape (k,), one segment for every point, or (N, k), one per point.
+        b: Segment ends, the shape of ``a``.
+
+    Returns:
+        Shape (N,), in the unit of the coordinates.
+    """
+    points = np.asarray(points, dtype=float)
+    a = np.asarray(a, dtype=float)
+    d = np.asarray(b, dtype=float) - a
+    rel = points - a
+    if d.ndim == 1:  # one segment: matrix-vector products
+        dd = float(d @ d)
+        if dd == 0.0:
+            return np.linalg.norm(rel, axis=1)
+        s = np.clip(rel @ d / dd, 0.0, 1.0)
+    else:  # one segment per point: row-wise products
+        dd = np.einsum("ij,ij->i", d, d)
+        s = np.clip(np.einsum("ij,ij->i", rel, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    return np.linalg.norm(rel - s[:, None] * d, axis=1)

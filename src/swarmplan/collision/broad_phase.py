@@ -40,6 +40,7 @@ import coal
 import numpy as np
 
 from swarmplan.collision.obstacles import CoalObstacle
+from swarmplan.geometry import point_segment_distance
 
 BOUND_SLACK = 1e-9
 """Subtracted from every lower bound [m], so floating-point rounding never skips a pair."""
@@ -109,15 +110,6 @@ def obstacle_bounds(obstacle: CoalObstacle) -> ObstacleBounds:
     )
 
 
-def _point_segment_distance(x: np.ndarray, p: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Distance from points ``x`` to segments ``p → p + d`` (broadcast over rows) [m]."""
-    dd = np.einsum("...i,...i->...", d, d)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        s = np.einsum("...i,...i->...", x - p, d) / dd
-    s = np.clip(np.where(dd > 0, s, 0.0), 0.0, 1.0)
-    return np.linalg.norm(x - p - s[..., None] * d, axis=-1)
-
-
 def segment_segment_lower(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """A lower bound (never above the true value) of the distance between segments [m].
 
@@ -134,12 +126,13 @@ def segment_segment_lower(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.nda
     """
     d1 = q - p
     d2 = np.broadcast_to(b - a, d1.shape)
+    A, B = np.broadcast_to(a, d1.shape), np.broadcast_to(b, d1.shape)
     ends = np.minimum.reduce(
         [
-            _point_segment_distance(p, a, d2),
-            _point_segment_distance(q, a, d2),
-            _point_segment_distance(np.broadcast_to(a, d1.shape), p, d1),
-            _point_segment_distance(np.broadcast_to(b, d1.shape), p, d1),
+            point_segment_distance(p, A, B),
+            point_segment_distance(q, A, B),
+            point_segment_distance(A, p, q),
+            point_segment_distance(B, p, q),
         ]
     )
     aa = np.einsum("ij,ij->i", d1, d1)

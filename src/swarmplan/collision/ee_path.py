@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from swarmplan.collision.motion import MAX_BISECTIONS, motion_samples, segment_travel
+from swarmplan.geometry import point_segment_distance
 
 
 @dataclass(frozen=True)
@@ -49,17 +50,6 @@ class EEPathCheck:
     samples: int
 
 
-def distance_to_segment(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Distance of points (N, 3) from the segment ``a → b`` (a point when ``a == b``) [m]."""
-    ab = np.asarray(b, float) - np.asarray(a, float)
-    denom = float(ab @ ab)
-    rel = np.asarray(points, float) - a
-    if denom == 0.0:
-        return np.linalg.norm(rel, axis=1)
-    s = np.clip(rel @ ab / denom, 0.0, 1.0)
-    return np.linalg.norm(rel - s[:, None] * ab, axis=1)
-
-
 def ee_path_check(
     robot,
     levers: np.ndarray,
@@ -84,7 +74,7 @@ def ee_path_check(
     a, b = np.asarray(a, float), np.asarray(b, float)
     Q, seg, t = motion_samples(W, levers, tolerance / 4.0)
     P = robot.fk_batch(Q)
-    dev = distance_to_segment(P, a, b)
+    dev = point_segment_distance(P, a, b)
     length = float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
     samples = len(Q)
     max_dev = float(dev.max())
@@ -105,7 +95,7 @@ def ee_path_check(
             return EEPathCheck(True, max_dev, proven, None, length, samples)
         s_iv, ta, tb, ea, eb = s_iv[weak], ta[weak], tb[weak], ea[weak], eb[weak]
         tm = 0.5 * (ta + tb)
-        em = distance_to_segment(
+        em = point_segment_distance(
             robot.fk_batch(W[s_iv] + tm[:, None] * (W[s_iv + 1] - W[s_iv])), a, b
         )
         samples += len(tm)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarmplan.geometry import point_segment_distance
 from swarmplan.ik import ClearanceFn
 from swarmplan.robot import Robot
 
@@ -50,15 +51,6 @@ class TrackedLine:
     max_line_error: float
     max_position_error: float
     joint_space_tail: int
-
-
-def _point_line_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    ab = b - a
-    denom = float(ab @ ab)
-    if denom == 0.0:
-        return np.linalg.norm(points - a, axis=1)
-    s = np.clip((points - a) @ ab / denom, 0.0, 1.0)
-    return np.linalg.norm(points - (a + s[:, None] * ab), axis=1)
 
 
 class _Tracker:
@@ -191,8 +183,8 @@ def track_line(
     P = robot.fk_batch(W)
     mid = robot.fk_batch(0.5 * (W[1:] + W[:-1])) if len(W) > 1 else P
     line_error = max(
-        float(_point_line_distance(P, p_from, p_to).max()),
-        float(_point_line_distance(mid, p_from, p_to).max()),
+        float(point_segment_distance(P, p_from, p_to).max()),
+        float(point_segment_distance(mid, p_from, p_to).max()),
     )
     position_error = float(np.linalg.norm(P - np.asarray(refs), axis=1).max())
     return TrackedLine(W, line_error, position_error, tail)

@@ -20,6 +20,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from swarmplan.geometry import point_segment_distance
+
 DUPLICATE_TOL = 1e-9
 """Consecutive waypoints closer than this [rad] are duplicates."""
 
@@ -115,14 +117,6 @@ def remove_duplicates(W: np.ndarray) -> np.ndarray:
     if len(idx) > 1:
         idx[-1] = len(W) - 1
     return W[idx]
-
-
-def point_segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Distances [rad] of points P (n, nq) from segments A–B ((nq,) or (n, nq) each)."""
-    D = np.broadcast_to(B - A, P.shape)
-    dd = np.einsum("ij,ij->i", D, D)
-    lam = np.clip(np.einsum("ij,ij->i", P - A, D) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
-    return np.linalg.norm(P - A - lam[:, None] * D, axis=1)
 
 
 def subdivide(P: np.ndarray, n: np.ndarray) -> np.ndarray:

@@ -23,7 +23,8 @@ import numpy as np
 import toppra
 from toppra.interpolator import AbstractGeometricPath
 
-from swarmplan.planner.timing.law import point_segment_distance, subdivide
+from swarmplan.geometry import point_segment_distance
+from swarmplan.planner.timing.law import subdivide
 
 DEVIATION_SAMPLES = 16
 """Samples per spline piece when measuring the spline's deviation from the polyline."""
