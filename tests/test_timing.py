@@ -358,6 +358,14 @@ def test_reversal_has_no_blend():
     assert motion.method == "polyline-rest"
 
 
+def test_toppra_error_is_a_swarmplan_error_of_exit_1():
+    from swarmplan.errors import SwarmplanError
+    from swarmplan.errors import ToppraError as Root
+
+    assert ToppraError is Root and issubclass(ToppraError, SwarmplanError)
+    assert ToppraError.exit_code == 1
+
+
 def test_tiny_paths():
     limits = JointLimits(np.full(2, 3.0), np.full(2, 6.0))
     for length in (1e-4, 1e-8):

@@ -2,7 +2,8 @@
 
 The command line prints ``str(error)`` as a single line and exits with ``error.exit_code``:
 2 for bad input (:class:`InputError` and its children), 1 for a job that is impossible
-(:class:`InfeasibleError`: a blocked tour, an unreachable target, a colliding motion).
+(:class:`InfeasibleError`: a blocked tour, an unreachable target, a colliding motion) or a
+solver that failed (:class:`SolverError`, :class:`ToppraError`).
 """
 
 from __future__ import annotations
@@ -95,6 +96,17 @@ class SolverError(SwarmplanError):
 
     Raised, for example, when a tour solver's order is not a permutation of the targets: the
     result is never used, whatever produced it.
+    """
+
+    exit_code = 1
+
+
+class ToppraError(SwarmplanError):
+    """TOPP-RA found no parametrisation, or none within the limits after grid refinement (exit 1).
+
+    Raised by one timing method on one path (:mod:`swarmplan.planner.timing.toppra_run`); the
+    trajectory stage catches it and tries the next path, down to stopping at every corner,
+    which always exists, so a plan never fails with it.
     """
 
     exit_code = 1

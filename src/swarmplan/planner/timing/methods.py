@@ -87,6 +87,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from swarmplan.errors import ToppraError
 from swarmplan.planner.timing.law import (
     PathTiming,
     merge_collinear,
@@ -100,7 +101,7 @@ from swarmplan.planner.timing.toppra_paths import (
     blend_geometry,
     spline_geometry,
 )
-from swarmplan.planner.timing.toppra_run import ToppraError, toppra_timing
+from swarmplan.planner.timing.toppra_run import toppra_timing
 
 METHODS = ("auto", "toppra-spline", "toppra-blend", "polyline-rest", "trapezoid-waypoints")
 """Values of ``time_parametrize(method=...)``."""

@@ -14,6 +14,7 @@ import toppra
 import toppra.algorithm
 import toppra.constraint
 
+from swarmplan.errors import ToppraError
 from swarmplan.planner.timing.law import PathTiming, subdivide
 from swarmplan.planner.timing.toppra_paths import BlendPath, Geometry, Spline
 
@@ -28,10 +29,6 @@ CHECK_TOL = 1e-9
 
 MAX_REFINEMENTS = 6
 """Rounds of splitting the grid intervals that exceed the limits."""
-
-
-class ToppraError(RuntimeError):
-    """TOPP-RA found no parametrisation, or none within the limits after grid refinement."""
 
 
 def gridpoints(geometry: Geometry, min_gridpoints: int) -> np.ndarray:
