@@ -16,7 +16,8 @@ from primitives by :func:`cylinder_obstacle`, :func:`box_obstacle`, :func:`spher
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import coal
@@ -74,21 +75,16 @@ class CoalObstacle:
     geometry: coal.CollisionGeometry
     transform: np.ndarray
     mesh: trimesh.Trimesh | None = None
-    _tf: coal.Transform3s = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        tf = coal.Transform3s(self.transform[:3, :3].copy(), self.transform[:3, 3].copy())
-        object.__setattr__(self, "_tf", tf)
 
     @property
     def placement(self) -> pin.SE3:
         """World placement as a Pinocchio SE3."""
         return pin.SE3(self.transform[:3, :3].copy(), self.transform[:3, 3].copy())
 
-    @property
+    @cached_property
     def coal_transform(self) -> coal.Transform3s:
-        """World placement as a coal transform."""
-        return self._tf
+        """World placement as a coal transform (built on first use, then kept)."""
+        return coal.Transform3s(self.transform[:3, :3].copy(), self.transform[:3, 3].copy())
 
     def point_clearance(self, points: np.ndarray) -> np.ndarray:
         """Signed distance of points from the obstacle, shape (N,) [m] (negative inside).
@@ -103,7 +99,7 @@ class CoalObstacle:
             req, res = coal.DistanceRequest(), coal.DistanceResult()
             req.gjk_tolerance = GJK_TOLERANCE
             out[k] = coal.distance(
-                dot, coal.Transform3s(np.eye(3), x), self.geometry, self._tf, req, res
+                dot, coal.Transform3s(np.eye(3), x), self.geometry, self.coal_transform, req, res
             )
         if self.mesh is not None:
             local = (points - self.transform[:3, 3]) @ self.transform[:3, :3]

@@ -12,16 +12,46 @@ Decisions:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from swarmplan.errors import InfeasibleError, InputError
 
 
+def _checked_lengths(lengths: np.ndarray) -> np.ndarray:
+    """A read-only float copy of a length matrix, its diagonal 0, or :class:`InputError`."""
+    d = np.array(lengths, dtype=float)
+    if d.ndim != 2 or d.shape[0] != d.shape[1] or d.shape[0] < 1:
+        raise InputError(f"tour lengths must be a square (n, n) matrix, got shape {d.shape}")
+    np.fill_diagonal(d, 0.0)
+    if np.isnan(d).any() or (d < 0).any():
+        raise InputError("tour lengths must be non-negative numbers or inf (blocked)")
+    both_inf = np.isinf(d) & np.isinf(d.T)
+    with np.errstate(invalid="ignore"):
+        finite_diff = np.where(both_inf, 0.0, np.abs(d - d.T))
+    if np.isinf(d).sum() != both_inf.sum() or (finite_diff > 1e-9 * (1 + np.abs(d))).any():
+        raise InputError("tour lengths must be symmetric (a segment has no direction)")
+    d.setflags(write=False)
+    return d
+
+
 @dataclass(frozen=True)
-class TourProblem:
-    """Order ``n`` targets into the shortest feasible tour.
+class _TourProblemFields:
+    """What a :class:`TourProblem` stores, normalised by its constructor before it is built."""
+
+    lengths: np.ndarray
+    closed: bool
+    first: int
+    points: np.ndarray | None
+    names: tuple[str, ...]
+
+
+class TourProblem(_TourProblemFields):
+    """Order ``n`` targets into the shortest feasible tour (frozen).
+
+    The constructor checks and normalises its arguments (read-only float copies, the diagonal
+    set to 0, default names) and then builds the frozen fields from them.
 
     Args:
         lengths: Symmetric (n, n) matrix of segment lengths [m], ``np.inf`` for blocked pairs;
@@ -36,37 +66,24 @@ class TourProblem:
             ``first`` out of range.
     """
 
-    lengths: np.ndarray
-    closed: bool = True
-    first: int = 0
-    points: np.ndarray | None = None
-    names: tuple[str, ...] = field(default=())
-
-    def __post_init__(self) -> None:
-        d = np.array(self.lengths, dtype=float)
-        if d.ndim != 2 or d.shape[0] != d.shape[1] or d.shape[0] < 1:
-            raise InputError(f"tour lengths must be a square (n, n) matrix, got shape {d.shape}")
+    def __init__(
+        self,
+        lengths: np.ndarray,
+        closed: bool = True,
+        first: int = 0,
+        points: np.ndarray | None = None,
+        names: tuple[str, ...] = (),
+    ) -> None:
+        d = _checked_lengths(lengths)
         n = d.shape[0]
-        np.fill_diagonal(d, 0.0)
-        if np.isnan(d).any() or (d < 0).any():
-            raise InputError("tour lengths must be non-negative numbers or inf (blocked)")
-        both_inf = np.isinf(d) & np.isinf(d.T)
-        with np.errstate(invalid="ignore"):
-            finite_diff = np.where(both_inf, 0.0, np.abs(d - d.T))
-        if np.isinf(d).sum() != both_inf.sum() or (finite_diff > 1e-9 * (1 + np.abs(d))).any():
-            raise InputError("tour lengths must be symmetric (a segment has no direction)")
-        if not 0 <= int(self.first) < n:
-            raise InputError(f"first target must be an index below {n}, got {self.first}")
-        d.setflags(write=False)
-        object.__setattr__(self, "lengths", d)
-        object.__setattr__(self, "first", int(self.first))
-        object.__setattr__(self, "closed", bool(self.closed))
-        if self.points is not None:
-            p = np.array(self.points, dtype=float).reshape(n, 3)
+        if not 0 <= int(first) < n:
+            raise InputError(f"first target must be an index below {n}, got {first}")
+        p = None
+        if points is not None:
+            p = np.array(points, dtype=float).reshape(n, 3)
             p.setflags(write=False)
-            object.__setattr__(self, "points", p)
-        names = tuple(self.names) or tuple(f"target {i}" for i in range(n))
-        object.__setattr__(self, "names", names)
+        labels = tuple(names) or tuple(f"target {i}" for i in range(n))
+        super().__init__(d, bool(closed), int(first), p, labels)
 
     @classmethod
     def from_points(

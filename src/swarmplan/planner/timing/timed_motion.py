@@ -18,9 +18,31 @@ from swarmplan.planner.timing.law import PathTiming
 from swarmplan.planner.timing.toppra_paths import Geometry, chord_samples
 
 
+def _limit(name: str, given: np.ndarray) -> np.ndarray:
+    """A read-only float copy of one limit, or :class:`ValueError` naming what is wrong."""
+    value = np.array(given, dtype=float)
+    if value.ndim != 1 or value.size == 0:
+        raise ValueError(f"JointLimits.{name} must be a 1-D array (nq,), got {value.shape}")
+    bad = ~(np.isfinite(value) & (value > 0))
+    if bad.any():
+        raise ValueError(
+            f"JointLimits.{name} must be positive and finite; joint(s) "
+            f"{np.flatnonzero(bad).tolist()} have {value[bad].tolist()}"
+        )
+    value.flags.writeable = False
+    return value
+
+
 @dataclass(frozen=True)
-class JointLimits:
-    """Symmetric per-joint limits.
+class _JointLimitFields:
+    """What :class:`JointLimits` stores, normalised by its constructor before it is built."""
+
+    velocity: np.ndarray
+    acceleration: np.ndarray
+
+
+class JointLimits(_JointLimitFields):
+    """Symmetric per-joint limits (frozen; the constructor keeps read-only float copies).
 
     Attributes:
         velocity: Maximum joint speed ``vmax`` [rad/s or m/s], shape (nq,), positive and finite.
@@ -32,27 +54,13 @@ class JointLimits:
             differ.
     """
 
-    velocity: np.ndarray
-    acceleration: np.ndarray
-
-    def __post_init__(self) -> None:
-        for name in ("velocity", "acceleration"):
-            value = np.array(getattr(self, name), dtype=float)
-            if value.ndim != 1 or value.size == 0:
-                raise ValueError(f"JointLimits.{name} must be a 1-D array (nq,), got {value.shape}")
-            bad = ~(np.isfinite(value) & (value > 0))
-            if bad.any():
-                raise ValueError(
-                    f"JointLimits.{name} must be positive and finite; joint(s) "
-                    f"{np.flatnonzero(bad).tolist()} have {value[bad].tolist()}"
-                )
-            value.flags.writeable = False
-            object.__setattr__(self, name, value)
-        if self.velocity.shape != self.acceleration.shape:
+    def __init__(self, velocity: np.ndarray, acceleration: np.ndarray) -> None:
+        v, a = _limit("velocity", velocity), _limit("acceleration", acceleration)
+        if v.shape != a.shape:
             raise ValueError(
-                f"JointLimits: velocity has shape {self.velocity.shape} but acceleration has "
-                f"{self.acceleration.shape}"
+                f"JointLimits: velocity has shape {v.shape} but acceleration has {a.shape}"
             )
+        super().__init__(v, a)
 
     @property
     def nq(self) -> int:
