@@ -14,14 +14,13 @@ plays in real time, or slower with ``speed``; a plan without one plays one waypo
 from __future__ import annotations
 
 import itertools
-import json
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 
 from swarmplan.errors import InputError
-from swarmplan.io.files import read_file_bytes
+from swarmplan.io.strict_json import read_plan_json
 from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.fields import Fields
@@ -35,8 +34,6 @@ from swarmplan.viz.colors import FREE_RGB
 from swarmplan.viz.draw import ROOT, polyline, scene_extent, show_scene, show_tour, wide_polyline
 from swarmplan.viz.viewer import Viewer
 
-MAX_PLAN_BYTES = 500 * 2**20
-"""Largest plan.json read [bytes] (500 MiB)."""
 COLLIDING_RGB = (0.90, 0.05, 0.05)
 """End-effector path of a motion the plan reports as not clear (red)."""
 MOTION_KINDS = ("line", "free", "reconfigure")
@@ -137,30 +134,14 @@ def free_path(robot, waypoints: np.ndarray) -> np.ndarray:
 
 
 def load_plan_replay(path: str | Path) -> PlanReplay:
-    """Read a ``plan.json`` and reload its scene.
+    """Read a ``plan.json`` (:func:`~swarmplan.io.strict_json.read_plan_json`), reload its scene.
 
     Raises:
         InputError: If the file is missing, not JSON, lacks a needed field, or does not match
             its scene's robot (one line naming the file and field).
     """
     path = Path(path)
-    try:
-        data = read_file_bytes(path, InputError, MAX_PLAN_BYTES, "a plan.json")
-    except InputError as exc:
-        if exc.message == "file not found":
-            raise InputError("plan file not found", file=str(path)) from None
-        raise
-    try:
-        table = json.loads(data.decode("utf-8"))
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte {exc.start})", file=str(path)) from None
-    except json.JSONDecodeError as exc:
-        raise InputError(f"not valid JSON: {exc}", file=str(path)) from None
-    except RecursionError:
-        raise InputError("not a plan: JSON nested too deeply", file=str(path)) from None
-    if not isinstance(table, dict):
-        raise InputError("expected a JSON object", file=str(path))
-    fields = Fields(table, str(path), error=InputError)
+    fields = Fields(read_plan_json(path), str(path), error=InputError)
     scene_path = fields.path_value("scene_file", path.parent)
     if not scene_path.is_file():
         raise fields.fail("scene_file", f"scene file not found: {scene_path}")
