@@ -96,6 +96,20 @@ def test_fk_batch_equals_pinocchio(spec):
     assert np.max(np.abs(robot.fk_batch(Q) - _pinocchio_positions(robot, Q))) < 1e-12
 
 
+@pytest.mark.parametrize("spec", ["table1", "ur5", "panda"])
+def test_compiled_fk_point_equals_pinocchio(spec):
+    from swarmplan.robot.kernels import fk_point
+
+    robot = Robot.from_urdf(ROBOTS / "table1_arm.urdf") if spec == "table1" else Robot.load(spec)
+    arrays = robot.chain_arrays
+    rng = np.random.default_rng(7)
+    Q = rng.uniform(robot.lower, robot.upper, (200, robot.nq))
+    out = np.empty((len(Q), 3))
+    for k, q in enumerate(Q):
+        fk_point(q, arrays.revolute, arrays.index, arrays.affine, arrays.tip, out[k])
+    assert np.max(np.abs(out - _pinocchio_positions(robot, Q))) < 1e-12
+
+
 def test_fk_batch_handles_prismatic_and_unaligned_axes():
     # Panda's fingers are prismatic (one along an unaligned axis); keep them by choosing a
     # finger frame as the end effector.

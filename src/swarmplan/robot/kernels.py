@@ -2,9 +2,10 @@
 
 :meth:`~swarmplan.robot.chain.SerialChain.fk_batch` is fast on big batches; the ladder's lane
 tracking calls it thousands of times on small ones, where numpy's per-call overhead dominates.
-These kernels evaluate the same chain (:class:`~swarmplan.robot.chain.ChainArrays`, the same
-steps in the same order) one configuration at a time, compiled. A test compares them with
-Pinocchio's FK.
+This kernel evaluates the same chain (:class:`~swarmplan.robot.chain.ChainArrays`, the same
+steps in the same order) one configuration at a time, compiled; the lane tracking
+(:mod:`swarmplan.planner.motions.tracking`) calls it from its own compiled loop. A test
+(``tests/test_kinematics.py``) compares it with Pinocchio's FK.
 """
 
 from __future__ import annotations
@@ -30,12 +31,3 @@ def fk_point(q, revolute, index, affine, tip, out):
         nz = x * A[0, 2] + y * A[1, 2] + z * A[2, 2] + A[3, 2]
         x, y, z = nx, ny, nz
     out[0], out[1], out[2] = x, y, z
-
-
-@njit(cache=True)
-def fk_points(Q, revolute, index, affine, tip):
-    """Tip positions of many configurations, (N, 3) [m] (tests; :func:`fk_point` per row)."""
-    out = np.empty((Q.shape[0], 3))
-    for n in range(Q.shape[0]):
-        fk_point(Q[n], revolute, index, affine, tip, out[n])
-    return out
