@@ -43,12 +43,15 @@ Methods (``TimedMotion.method``)
 ``"rest"``
     One waypoint, or all waypoints identical (within 1e-9 rad): duration 0.
 
-``method="auto"`` (default): a straight polyline gets ``"polyline-rest"`` (time-optimal on a
-line). Otherwise TOPP-RA runs on the spline (if its deviation is within ``max_deviation``) and on
-the blend, and the shortest of those and ``"polyline-rest"`` is returned: within the budget,
-never slower than following the polyline exactly, and a TOPP-RA failure only removes a candidate.
-Both are needed: on smooth synthetic line motions the spline was 2 % faster than the blend; on the
-paper scene's line motions — which turn sharply where the tracking starts and settles at a
+``method="auto"`` (default): the first of :func:`smooth_candidates` — the smooth paths the
+planner tries, in the order it tries them — that is faster than ``"polyline-rest"``, else
+``"polyline-rest"``: TOPP-RA on the spline (if its deviation is within ``max_deviation``) and on
+the blend, the faster first, then blends with a tenth and a hundredth of the budget. So it is
+within the budget, never slower than following the polyline exactly, a TOPP-RA failure only
+removes a candidate, and it is what the trajectory stage
+(:mod:`swarmplan.planner.timing.trajectory`) chooses when every smooth path passes its arm check.
+Both paths are needed: on smooth synthetic line motions the spline was 2 % faster than the blend;
+on the paper scene's line motions — which turn sharply where the tracking starts and settles at a
 target — the blend was 2–10 % faster and ≥ 25× closer to the polyline.
 
 TOPP-RA set-up (toppra 0.6.10; :mod:`swarmplan.planner.timing.toppra_run`)
@@ -83,6 +86,7 @@ one; ``q̈`` steps right after).
 from __future__ import annotations
 
 import time
+from collections.abc import Iterator
 from dataclasses import replace
 
 import numpy as np
@@ -106,16 +110,16 @@ from swarmplan.planner.timing.toppra_run import toppra_timing
 METHODS = ("auto", "toppra-spline", "toppra-blend", "polyline-rest", "trapezoid-waypoints")
 """Values of ``time_parametrize(method=...)``."""
 
-EXACT_METHODS = ("polyline-rest", "trapezoid-waypoints", "trapezoid-direct", "rest")
-"""Methods whose timed path is the polyline itself (deviation 0)."""
+SMALLER_BLENDS = (0.1, 0.01)
+"""Deviation budgets (fractions of the budget) of the blends tried after the first ones."""
 
 __all__ = [
-    "EXACT_METHODS",
     "METHODS",
     "JointLimits",
     "TimedMotion",
     "ToppraError",
     "sample_uniform",
+    "smooth_candidates",
     "time_parametrize",
     "trapezoid_direct",
     "trapezoid_waypoints",
@@ -170,6 +174,8 @@ def _exact(W: np.ndarray, limits: JointLimits, method: str, t_start: float) -> T
 def trapezoid_waypoints(waypoints: np.ndarray, limits: JointLimits) -> TimedMotion:
     """Baseline: a synchronised trapezoid on each waypoint-to-waypoint line, stopping at each.
 
+    ``time_parametrize(waypoints, limits, method="trapezoid-waypoints")``.
+
     Args:
         waypoints: Polyline (M, nq) [rad].
         limits: Joint limits.
@@ -178,12 +184,7 @@ def trapezoid_waypoints(waypoints: np.ndarray, limits: JointLimits) -> TimedMoti
         A motion with method ``"trapezoid-waypoints"`` (``"rest"`` if it does not move) that
         follows the polyline exactly.
     """
-    t_start = time.perf_counter()
-    given = _check_waypoints(waypoints, limits)
-    W = remove_duplicates(given)
-    if len(W) < 2:
-        return _rest(given, t_start)
-    return _exact(W, limits, "trapezoid-waypoints", t_start)
+    return time_parametrize(waypoints, limits, method="trapezoid-waypoints")
 
 
 def trapezoid_direct(q_start: np.ndarray, q_goal: np.ndarray, limits: JointLimits) -> TimedMotion:
@@ -198,12 +199,8 @@ def trapezoid_direct(q_start: np.ndarray, q_goal: np.ndarray, limits: JointLimit
         A motion with method ``"trapezoid-direct"`` (``"rest"`` if start = goal); its polyline
         is that one line, so its deviation is 0.
     """
-    t_start = time.perf_counter()
-    given = _check_waypoints(np.stack([q_start, q_goal]), limits)
-    W = remove_duplicates(given)
-    if len(W) < 2:
-        return _rest(given, t_start)
-    return _exact(W, limits, "trapezoid-direct", t_start)
+    line = trapezoid_waypoints(np.stack([q_start, q_goal]), limits)
+    return line if line.method == "rest" else replace(line, method="trapezoid-direct")
 
 
 def _smooth(
@@ -280,20 +277,82 @@ def time_parametrize(
             raise ToppraError("no blend: a corner of the polyline reverses the direction")
         return _smooth(blend, W, limits, method, safety, min_gridpoints, t_start)
     exact = _exact(C, limits, "polyline-rest", t_start)
-    if method == "polyline-rest" or len(C) == 2:
+    if method == "polyline-rest":
         return exact
-    candidates = [
-        (spline_geometry(W, None), "toppra-spline"),
-        (blend_geometry(C, max_deviation), "toppra-blend"),
-    ]
-    best = exact
-    for geometry, name in candidates:
-        if geometry is None or geometry.deviation > max_deviation * (1 + 1e-9):  # rounding
-            continue
-        try:
-            smooth = _smooth(geometry, W, limits, name, safety, min_gridpoints, t_start)
-        except ToppraError:
-            continue
-        if smooth.duration_s < best.duration_s:
-            best = smooth
+    options = {"safety": safety, "min_gridpoints": min_gridpoints}
+    candidates = smooth_candidates(W, limits, exact, "auto", max_deviation, **options)
+    best = next((timed for timed, _ in candidates), exact)
     return replace(best, compute_time_s=time.perf_counter() - t_start)
+
+
+def smooth_candidates(
+    waypoints: np.ndarray,
+    limits: JointLimits,
+    exact: TimedMotion,
+    method: str,
+    budget: float,
+    spent: list[float] | None = None,
+    **options: float,
+) -> Iterator[tuple[TimedMotion, float]]:
+    """The smooth timed paths worth trying for a motion, in the order to try them, lazily.
+
+    The one choice of smooth paths: ``method="auto"`` takes the first, the trajectory stage the
+    first that passes its arm check. ``auto``: the TOPP-RA spline (if its deviation is within
+    ``budget``) and blend, the faster first, then blends with the budgets of
+    :data:`SMALLER_BLENDS` (each only when the previous blend was farther from the polyline;
+    a TOPP-RA failure ends them); ``toppra-spline``: the spline alone; ``toppra-blend``: the
+    blends. Only paths faster than ``exact`` are yielded.
+
+    Args:
+        waypoints: Polyline (M, nq) [rad], the one ``exact`` times.
+        limits: Joint limits.
+        exact: Its ``"polyline-rest"`` timing.
+        method: ``auto``, ``toppra-spline`` or ``toppra-blend``.
+        budget: Deviation budget [rad].
+        spent: If given, the wall time of every TOPP-RA timing is appended to it [s].
+        **options: ``safety`` and ``min_gridpoints`` of :func:`time_parametrize`.
+
+    Yields:
+        ``(timed, budget_rad)``: the path and the deviation budget it was made with [rad].
+    """
+
+    def timed(name: str, deviation: float) -> TimedMotion | None:
+        t0 = time.perf_counter()
+        try:
+            return time_parametrize(
+                waypoints, limits, method=name, max_deviation=deviation, **options
+            )
+        except ToppraError:
+            return None
+        finally:
+            if spent is not None:
+                spent.append(time.perf_counter() - t0)
+
+    def faster(found: list[tuple[TimedMotion, float]]) -> Iterator[tuple[TimedMotion, float]]:
+        for motion, used in found:
+            if not motion.exact and motion.duration_s < exact.duration_s:
+                yield motion, used
+
+    first = []
+    if method in ("auto", "toppra-spline"):
+        spline = timed("toppra-spline", budget)
+        if spline is not None and (method != "auto" or spline.max_deviation_rad <= budget):
+            first.append((spline, budget))
+    blend = None
+    if method in ("auto", "toppra-blend"):
+        blend = timed("toppra-blend", budget)
+        if blend is not None:
+            first.append((blend, budget))
+    yield from faster(sorted(first, key=lambda c: c[0].duration_s))
+    if blend is None:
+        return
+    deviation = blend.max_deviation_rad
+    for fraction in SMALLER_BLENDS:
+        smaller = budget * fraction
+        if deviation <= smaller:  # the arcs were already that close: the same path again
+            continue
+        blend = timed("toppra-blend", smaller)
+        if blend is None:
+            return
+        deviation = blend.max_deviation_rad
+        yield from faster([(blend, smaller)])

@@ -30,7 +30,8 @@ is accepted only after its own check, as strict as the motion's:
 
 A smooth path that fails is rejected (the reason is kept), and the next candidate is tried:
 the faster of spline and blend, then the other, then blends with a tenth and a hundredth of the
-deviation budget, then ``polyline-rest`` — which needs no check and always exists. A motion that
+deviation budget (:func:`~swarmplan.planner.timing.methods.smooth_candidates`, the same choice
+as ``method="auto"``), then ``polyline-rest`` — which needs no check and always exists. A motion that
 is not clear itself (the plan reports it) is timed by ``polyline-rest``: it is executed as
 checked, never smoothed into something else.
 
@@ -52,16 +53,13 @@ from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.collision.ee_path import ee_path_check
 from swarmplan.collision.motion import motion_step
 from swarmplan.planner.result import Motion
-from swarmplan.planner.timing.methods import ToppraError, time_parametrize
+from swarmplan.planner.timing.methods import smooth_candidates, time_parametrize
 from swarmplan.planner.timing.timed_motion import JointLimits, TimedMotion
 from swarmplan.planner.world import PlanContext
 
 CHORD_ALLOWANCE = 0.1
 """``δ``, the largest distance of the smooth path from its checked chords, as a fraction of the
 smaller of the motion check's step (``link_margin / 2``) and the line tolerance."""
-
-SMALLER_BLENDS = (0.1, 0.01)
-"""Deviation budgets (fractions of ``[plan] timing_deviation``) tried when smooth paths fail."""
 
 POSITION_SLACK = 1e-12
 """Rounding allowed at the joint position limits [rad or m]."""
@@ -306,43 +304,6 @@ def check_timed(
     return None, clearance, float(ee.deviation_bound) + delta, len(Q)
 
 
-def _candidates(W: np.ndarray, limits: JointLimits, method: str, budget: float, spent: list):
-    """The smooth timed paths to try, fastest first, lazily; ``spent`` collects compute time."""
-
-    def timed(name: str, deviation: float) -> TimedMotion | None:
-        t0 = time.perf_counter()
-        try:
-            return time_parametrize(W, limits, method=name, max_deviation=deviation)
-        except ToppraError:
-            return None
-        finally:
-            spent.append(time.perf_counter() - t0)
-
-    first = []
-    if method in ("auto", "toppra-spline"):
-        spline = timed("toppra-spline", budget)
-        if spline is not None and (method != "auto" or spline.max_deviation_rad <= budget):
-            first.append((spline, budget))
-    blend = None
-    if method in ("auto", "toppra-blend"):
-        blend = timed("toppra-blend", budget)
-        if blend is not None:
-            first.append((blend, budget))
-    yield from sorted(first, key=lambda c: c[0].duration_s)
-    if blend is None:
-        return
-    deviation = blend.max_deviation_rad
-    for fraction in SMALLER_BLENDS:
-        smaller = budget * fraction
-        if deviation <= smaller:  # the arcs were already that close: the same path again
-            continue
-        blend = timed("toppra-blend", smaller)
-        if blend is None:
-            return
-        deviation = blend.max_deviation_rad
-        yield blend, smaller
-
-
 def time_motion(
     ctx: PlanContext,
     checks: _Checks,
@@ -365,9 +326,8 @@ def time_motion(
         return own
     rejected: list[Rejected] = []
     budget = settings.timing_deviation
-    for timed, used in _candidates(motion.waypoints, limits, settings.timing, budget, spent):
-        if timed.exact or timed.duration_s >= exact.duration_s:
-            continue  # no faster than stopping at the corners: nothing to gain
+    W = motion.waypoints
+    for timed, used in smooth_candidates(W, limits, exact, settings.timing, budget, spent):
         t0 = time.perf_counter()
         reason, clearance, line_error, samples = check_timed(ctx, checks, motion, timed)
         check_spent.append(time.perf_counter() - t0)
