@@ -235,3 +235,24 @@ def test_mutated_scene_is_valid_or_one_line_exit_2(tmp_path, capsys, where, acti
         assert lines[0].startswith(f"swarmplan check: error: {path}")
     else:
         assert err == ""
+
+
+def test_absent_sections_give_the_dataclass_defaults():
+    # Each section's defaults are written once, in its dataclass: an empty table in metres
+    # parses to exactly them (in another unit the lengths make a round trip through it).
+    from swarmplan.scene.fields import Fields
+    from swarmplan.scene.plan_section import PlanSettings, parse_plan
+    from swarmplan.scene.solver_sections import IKSettings, OrderSettings, parse_ik, parse_order
+    from swarmplan.scene.task_sections import (
+        CollisionSettings,
+        TourSettings,
+        parse_collision,
+        parse_tour,
+    )
+
+    assert parse_plan(Fields({}, "f"), 1.0) == PlanSettings()
+    assert parse_collision(Fields({}, "f"), 1.0) == CollisionSettings()
+    assert parse_ik(Fields({}, "f"), 1.0, 5) == IKSettings()
+    assert parse_order(Fields({}, "f"), 5) == OrderSettings()
+    assert parse_tour(Fields({}, "f"), 3) == TourSettings()
+    assert parse_plan(Fields({}, "f"), 1e-3) == PlanSettings()  # mm: exact too

@@ -120,8 +120,9 @@ MAX_DWELL_S = 3600.0
 
 
 def parse_plan(fields: Fields, scale: float) -> PlanSettings:
-    """Parse ``[plan]`` (lengths in the scene's unit) into SI."""
-    spacing = fields.length("spacing", scale, 1e-3 / scale, positive=True)
+    """Parse ``[plan]`` (lengths in the scene's unit) into SI; absent keys keep the defaults."""
+    d = PlanSettings()  # the defaults, in SI: lengths / scale and degrees are the file's units
+    spacing = fields.length("spacing", scale, d.spacing / scale, positive=True)
     if spacing < MIN_SPACING_M:
         raise fields.fail(
             "spacing",
@@ -133,25 +134,32 @@ def parse_plan(fields: Fields, scale: float) -> PlanSettings:
         value = fields.table.get(key)
         if isinstance(value, (int, float)) and not isinstance(value, bool) and value > bound:
             raise fields.fail(key, f"expected at most {bound:g} {unit}, got {value!r}")
+    deviation_deg = math.degrees(d.timing_deviation)
     settings = PlanSettings(
-        method=fields.string("method", "sets", choices=METHODS),  # type: ignore[arg-type]
-        motions=fields.string("motions", "any", choices=MOTION_RULES),  # type: ignore[arg-type]
-        line_tolerance=fields.length("line_tolerance", scale, 1e-3 / scale, positive=True),
-        selection=fields.string("selection", "visits", choices=SELECTION_COUNTS),  # type: ignore[arg-type]
-        set_size=read_size(fields, "set_size", 8, 1, size["set_size"]),
-        set_anchors=read_size(fields, "set_anchors", 8, 0, size["set_anchors"]),
-        set_samples=read_size(fields, "set_samples", 128, 0, size["set_samples"]),
-        return_to_start=fields.boolean("return_to_start", False),
-        free_iterations=read_size(fields, "free_iterations", 10_000, 1, size["free_iterations"]),
+        method=fields.string("method", d.method, choices=METHODS),  # type: ignore[arg-type]
+        motions=fields.string("motions", d.motions, choices=MOTION_RULES),  # type: ignore[arg-type]
+        line_tolerance=fields.length(
+            "line_tolerance", scale, d.line_tolerance / scale, positive=True
+        ),
+        selection=fields.string("selection", d.selection, choices=SELECTION_COUNTS),  # type: ignore[arg-type]
+        set_size=read_size(fields, "set_size", d.set_size, 1, size["set_size"]),
+        set_anchors=read_size(fields, "set_anchors", d.set_anchors, 0, size["set_anchors"]),
+        set_samples=read_size(fields, "set_samples", d.set_samples, 0, size["set_samples"]),
+        return_to_start=fields.boolean("return_to_start", d.return_to_start),
+        free_iterations=read_size(
+            fields, "free_iterations", d.free_iterations, 1, size["free_iterations"]
+        ),
         spacing=spacing,
-        direction=fields.string("direction", "least_movement", choices=DIRECTIONS),  # type: ignore[arg-type]
-        rescue_seeds=read_size(fields, "rescue_seeds", 2, 0, size["rescue_seeds"]),
-        repair_tour=fields.boolean("repair_tour", True),
-        max_repairs=read_size(fields, "max_repairs", 8, 0, size["max_repairs"]),
-        dwell=fields.number("dwell", 0.0, minimum=0.0),
-        rate_hz=fields.number("rate_hz", 250.0, positive=True),
-        timing=fields.string("timing", "auto", choices=TIMING_METHODS),  # type: ignore[arg-type]
-        timing_deviation=math.radians(fields.number("timing_deviation", 0.5, positive=True)),
+        direction=fields.string("direction", d.direction, choices=DIRECTIONS),  # type: ignore[arg-type]
+        rescue_seeds=read_size(fields, "rescue_seeds", d.rescue_seeds, 0, size["rescue_seeds"]),
+        repair_tour=fields.boolean("repair_tour", d.repair_tour),
+        max_repairs=read_size(fields, "max_repairs", d.max_repairs, 0, size["max_repairs"]),
+        dwell=fields.number("dwell", d.dwell, minimum=0.0),
+        rate_hz=fields.number("rate_hz", d.rate_hz, positive=True),
+        timing=fields.string("timing", d.timing, choices=TIMING_METHODS),  # type: ignore[arg-type]
+        timing_deviation=math.radians(
+            fields.number("timing_deviation", deviation_deg, positive=True)
+        ),
     )
     fields.finish()
     return settings

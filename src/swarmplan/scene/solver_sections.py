@@ -92,10 +92,11 @@ def parse_order(fields: Fields, n_targets: int = 2) -> OrderSettings:
     for key in ("groups", "ants", "iterations"):
         if fields.raw(key, None) is not None:  # raw() also marks the key as known
             optional[key] = read_size(fields, key, None, 1, limits[key])
+    d = OrderSettings()
     settings = OrderSettings(
-        solver=fields.string("solver", "maco", choices=ORDER_SOLVERS),  # type: ignore[arg-type]
-        preset=fields.string("preset", "tuned", choices=MACO_PRESETS),
-        seed=fields.integer("seed", 0, minimum=0),
+        solver=fields.string("solver", d.solver, choices=ORDER_SOLVERS),  # type: ignore[arg-type]
+        preset=fields.string("preset", d.preset, choices=MACO_PRESETS),
+        seed=fields.integer("seed", d.seed, minimum=0),
         **optional,  # type: ignore[arg-type]
     )
     if settings.solver == "exact" and n_targets > MAX_EXACT_NODES:
@@ -116,6 +117,8 @@ def parse_order(fields: Fields, n_targets: int = 2) -> OrderSettings:
 
 IK_SOLVERS = ("qpso", "pso", "dls")
 IK_PRESETS = ("paper", "fast")
+BOUNDS = ("reflect", "clip")
+MOVEMENT_NORMS = ("l1", "l2")
 IKSolver = Literal["qpso", "pso", "dls"]
 IKPreset = Literal["paper", "fast"]
 
@@ -227,23 +230,26 @@ def parse_ik(fields: Fields, scale: float, n_joints: int | None = None) -> IKSet
             if value > 1e6:
                 raise fields.fail(f"joint_weights[{i}]", f"expected a number <= 1e6, got {value:g}")
         weights = tuple(float(v) for v in values)
+    d = IKSettings()
     settings = IKSettings(
-        solver=fields.string("solver", "qpso", choices=IK_SOLVERS),  # type: ignore[arg-type]
-        preset=fields.string("preset", "paper", choices=IK_PRESETS),  # type: ignore[arg-type]
+        solver=fields.string("solver", d.solver, choices=IK_SOLVERS),  # type: ignore[arg-type]
+        preset=fields.string("preset", d.preset, choices=IK_PRESETS),  # type: ignore[arg-type]
         particles=optional_int("particles", 1),
         iterations=optional_int("iterations", 0),
         alpha=optional_float("alpha"),
         alpha_end=optional_float("alpha_end"),
         patience=optional_int("patience", 1),
-        bounds=fields.string("bounds", "reflect", choices=("reflect", "clip")),  # type: ignore[arg-type]
-        movement_weight=fields.number("movement_weight", 10.0, minimum=0.0, maximum=1e6),
-        movement_norm=fields.string("movement_norm", "l1", choices=("l1", "l2")),  # type: ignore[arg-type]
+        bounds=fields.string("bounds", d.bounds, choices=BOUNDS),  # type: ignore[arg-type]
+        movement_weight=fields.number(
+            "movement_weight", d.movement_weight, minimum=0.0, maximum=1e6
+        ),
+        movement_norm=fields.string("movement_norm", d.movement_norm, choices=MOVEMENT_NORMS),  # type: ignore[arg-type]
         joint_weights=weights,
-        tolerance=fields.length("tolerance", scale, DEFAULT_TOLERANCE / scale, positive=True),
-        refine=fields.boolean("refine", True),
-        minimize_movement=fields.boolean("minimize_movement", True),
-        restarts=read_size(fields, "restarts", 40, 0, limits["restarts"]),
-        seed=fields.integer("seed", 0, minimum=0),
+        tolerance=fields.length("tolerance", scale, d.tolerance / scale, positive=True),
+        refine=fields.boolean("refine", d.refine),
+        minimize_movement=fields.boolean("minimize_movement", d.minimize_movement),
+        restarts=read_size(fields, "restarts", d.restarts, 0, limits["restarts"]),
+        seed=fields.integer("seed", d.seed, minimum=0),
     )
     fields.finish()
     return settings

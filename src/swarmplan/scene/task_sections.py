@@ -44,8 +44,9 @@ class TourSettings:
 
 def parse_tour(fields: Fields, n_targets: int) -> TourSettings:
     """Parse ``[tour]``; ``first`` must index one of the ``n_targets`` targets."""
-    closed = fields.boolean("closed", True)
-    first = fields.integer("first", 0, minimum=0)
+    d = TourSettings()
+    closed = fields.boolean("closed", d.closed)
+    first = fields.integer("first", d.first, minimum=0)
     if first >= n_targets:
         raise fields.fail("first", f"expected a target index below {n_targets}, got {first}")
     fields.finish()
@@ -71,9 +72,10 @@ class CollisionSettings:
 
 def parse_collision(fields: Fields, scale: float) -> CollisionSettings:
     """Parse ``[collision]`` (lengths in the scene's unit) into SI."""
+    d = CollisionSettings()
     settings = CollisionSettings(
-        margin=fields.length("margin", scale, 0.0, minimum=0.0),
-        link_margin=fields.length("link_margin", scale, 0.0, minimum=0.0),
+        margin=fields.length("margin", scale, d.margin / scale, minimum=0.0),
+        link_margin=fields.length("link_margin", scale, d.link_margin / scale, minimum=0.0),
     )
     fields.finish()
     return settings
