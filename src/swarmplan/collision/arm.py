@@ -222,10 +222,10 @@ class ArmChecker:
     def _set_margins(
         self,
         gd: pin.GeometryData,
-        obstacle_margin: float | None = None,
+        link_margin: float | None = None,
         self_margin: float | None = None,
     ) -> None:
-        link_margin = self.link_margin if obstacle_margin is None else obstacle_margin
+        link_margin = self.link_margin if link_margin is None else link_margin
         self_margin = self.self_margin if self_margin is None else self_margin
         for k, is_obstacle in enumerate(self._is_obstacle_pair):
             margin = link_margin if is_obstacle else self_margin
