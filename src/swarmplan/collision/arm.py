@@ -28,8 +28,8 @@ collision geometry is replaced by its convex hull (qhull, :func:`convex_hull`) o
 copy. BVH mesh–primitive distances cost ~2.5 ms a UR5 configuration; GJK on the hulls is ~20x
 faster. A hull contains its mesh, so the answers stay conservative: hull clearances are ≤ the
 mesh ones and a configuration clear with hulls is clear with meshes (``convex_hulls=False``
-checks the meshes). The hull's vertices are mesh vertices, so :func:`~swarmplan.collision.motion.
-lever_arms` (computed from the meshes' bounding boxes) bounds the hulls too.
+checks the meshes). The hull's vertices are mesh vertices, so
+:func:`~swarmplan.collision.bounds.lever_arms` (from the meshes' bounding boxes) bounds the hulls.
 
 Decision: ``min_distance`` is the clearance between the links and the *obstacles* (the quantity
 ``link_margin`` constrains); self-collision only makes a configuration not clear.

@@ -20,13 +20,14 @@ density finds no point closer (:attr:`MotionCheck.clearance_bound` is that prove
 A motion whose bound cannot be proven within the bisections is reported as not clear.
 
 **Without distances.** A sample clear of the obstacles by ``link_margin + step / 2`` (coal's
-collision test with that security margin, :meth:`~swarmplan.collision.arm.ArmChecker.
-clear_inflated`) keeps ``link_margin`` over the half step of travel on either side of it; so a
-polyline whose samples, at most ``step`` of travel apart, are all clear of the inflated margin
-is proven clear with no distance computed. :func:`motion_clear_fast`, for the many checks of
-candidate motions, does this coarse to fine: at a step ``2**k`` times larger, with the margins
-inflated by as much, then again at finer steps only where the coarse test fails; it falls back to
-:func:`motion_clear` where the finest test fails, which is only near the obstacles.
+collision test with that security margin,
+:meth:`~swarmplan.collision.arm.ArmChecker.clear_inflated`) keeps ``link_margin`` over the half
+step of travel on either side of it; so a polyline whose samples, at most ``step`` of travel
+apart, are all clear of the inflated margin is proven clear with no distance computed.
+:func:`motion_clear_fast`, for the many checks of candidate motions, does this coarse to fine: at
+a step ``2**k`` times larger, with the margins inflated by as much, then again at finer steps
+only where the coarse test fails; it falls back to :func:`motion_clear` where the finest test
+fails, which is only near the obstacles.
 
 **Self-collision.** The arm checker gives its self pairs a margin of ``step``
 (:class:`~swarmplan.collision.arm.ArmChecker`), and samples are at most ``step`` of travel

@@ -97,9 +97,9 @@ def segment_obstacle_distances(
     """Exact signed distance of segment ``P[m] → Q[m]`` to obstacle ``which[m]``, for many m.
 
     The same query and rules as :func:`segment_distances` (coal, GJK tolerance
-    :data:`~swarmplan.obstacles.GJK_TOLERANCE`, a mesh's inside test on the endpoints), with
-    the placements computed in numpy and one coal request reused, so a query costs a few
-    microseconds instead of ~50.
+    :data:`~swarmplan.collision.obstacles.GJK_TOLERANCE`, a mesh's inside test on the
+    endpoints), with the placements computed in numpy and one coal request reused, so a query
+    costs a few microseconds instead of ~50.
 
     Args:
         P: Segment starts, shape (m, 3) [m].

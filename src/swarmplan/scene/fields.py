@@ -3,7 +3,7 @@
 A :class:`Fields` wraps one table (a ``dict``) together with the file it came from and its
 dotted path inside that file. Every accessor either returns a clean Python/numpy value or raises
 :class:`~swarmplan.errors.SceneError` with one line such as
-``scenes/x.toml: targets.points[3]: expected 3 numbers, got 2``.
+``scenes/paper.toml: targets.points[3]: expected 3 numbers, got 2``.
 
 Call :meth:`Fields.finish` after reading a table: keys that were never read are reported as
 unknown, with the closest valid spelling.

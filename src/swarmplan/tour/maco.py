@@ -10,19 +10,19 @@ start at the problem's first target. ``groups = 1`` is plain ACS.
   heuristic are full (n, n) matrices; the local search is the exact best-improvement 2-opt +
   Or-opt of :mod:`swarmplan.tour.local_search`, O(n²) per applied move. The ``paper`` preset
   always takes it (the study numbers of docs/ordering.md are unchanged, bit for bit).
-* *candidate lists* (``candidates = k``): what ACS implementations do at scale. Each ant
-  chooses among the k nearest unblocked targets of its position (:mod:`swarmplan.tour.
-  neighbours`), pheromone is stored on those (n, k) edge slots only (O(n·k)), construction is
-  compiled (:mod:`swarmplan.tour.candidate_acs`) and the local search is neighbour-list 2-opt
-  + Or-opt with don't-look bits, optionally sequential 3-opt and Lin–Kernighan chains of them
-  (:mod:`swarmplan.tour.neighbour_search`), all with numba. From :data:`REFERENCE_MIN_N`
-  (200) targets on, an ant's search starts only from the targets whose tour neighbours differ
-  from the best tour so far: at 500–1000 targets that halves the time per iteration for the
-  same quality (0.14–0.20 % above LKH-3 either way); below it costs reliability (the first
-  version of scenes/pillars24.toml: 87 % instead of 100 % of runs at the best known tour, the
-  current one: 100 % either way; 150 generated targets: 2 of 80 runs more than 0.2 % above LKH
-  instead of 0 of 80, the worst 0.26 % instead of 0.11 %) for a saving that matters little
-  there (1.7× per iteration).
+* *candidate lists* (``candidates = k``): what ACS implementations do at scale. Each ant chooses
+  among the k nearest unblocked targets of its position (:mod:`swarmplan.tour.neighbours`),
+  pheromone is stored on those (n, k) edge slots only (O(n·k)), construction is compiled
+  (:mod:`swarmplan.tour.candidate_acs`) and the local search is neighbour-list 2-opt + Or-opt with
+  don't-look bits, optionally sequential 3-opt and Lin–Kernighan chains of them
+  (:mod:`swarmplan.tour.neighbour_search`), all with numba. From :data:`REFERENCE_MIN_N` (200)
+  targets on, an ant's search starts only from the targets whose tour neighbours differ from the
+  best tour so far: at 500–1000 targets that halves the time per iteration for the same quality
+  (0.14–0.20 % above LKH-3 either way); below it costs reliability (the first version of
+  scenes/pillars24.toml: 87 % instead of 100 % of runs at the best known tour, the current one:
+  100 % either way; 150 generated targets: 2 of 80 runs more than 0.2 % above LKH instead of 0 of
+  80, the worst 0.26 % instead of 0.11 %) for a saving that matters little there (1.7× per
+  iteration).
 
 The ``tuned`` preset takes the candidate path from 50 targets on (k = 12, 3-opt, chains of up
 to 5): below that the numpy path is fast (0.2–0.6 s) and needs no compiler start-up (importing

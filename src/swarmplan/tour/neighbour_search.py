@@ -92,8 +92,8 @@ def neighbour_two_opt(
     Args:
         problem: The tour problem.
         orders: Tours, shape (m, n) or (n,), each starting at ``problem.first``.
-        lists: Candidate lists of the problem (:func:`~swarmplan.tour.neighbours.
-            candidate_lists`).
+        lists: Candidate lists of the problem
+            (:func:`~swarmplan.tour.neighbours.candidate_lists`).
         three_opt: Also try sequential 3-opt moves (LKH's ``Best3OptMove`` cases): new edges
             from candidate lists, every partial gain positive.
         depth: With ``three_opt``: when no move improves from a target, chain up to ``depth``
