@@ -30,7 +30,8 @@ is accepted only after its own check, as strict as the motion's:
 
 A smooth path that fails is rejected (the reason is kept), and the next candidate is tried:
 the faster of spline and blend, then the other, then blends with a tenth and a hundredth of the
-deviation budget, then ``polyline-rest`` — which needs no check and always exists. A motion that
+deviation budget (:func:`~swarmplan.planner.timing.methods.smooth_candidates`, the same choice
+as ``method="auto"``), then ``polyline-rest`` — which needs no check and always exists. A motion that
 is not clear itself (the plan reports it) is timed by ``polyline-rest``: it is executed as
 checked, never smoothed into something else.
 
@@ -53,7 +54,7 @@ from swarmplan.collision.motion import motion_step
 from swarmplan.planner.motions.check import check_path, motion_ends
 from swarmplan.planner.result import Motion
 from swarmplan.planner.stages import Stages
-from swarmplan.planner.timing.methods import ToppraError, time_parametrize
+from swarmplan.planner.timing.methods import smooth_candidates, time_parametrize
 from swarmplan.planner.timing.timed_motion import JointLimits, TimedMotion
 from swarmplan.planner.timing.trajectory import MotionTiming, Rejected, Trajectory
 from swarmplan.planner.world import World
@@ -62,9 +63,6 @@ from swarmplan.scene.plan_section import PlanSettings
 CHORD_ALLOWANCE = 0.1
 """``δ``, the largest distance of the smooth path from its checked chords, as a fraction of the
 smaller of the motion check's step (``link_margin / 2``) and the line tolerance."""
-
-SMALLER_BLENDS = (0.1, 0.01)
-"""Deviation budgets (fractions of ``[plan] timing_deviation``) tried when smooth paths fail."""
 
 POSITION_SLACK = 1e-12
 """Rounding allowed at the joint position limits [rad or m]."""
@@ -152,43 +150,6 @@ def check_timed(
     return None, clearance, line_error, len(Q)
 
 
-def _candidates(W: np.ndarray, limits: JointLimits, method: str, budget: float, spent: list):
-    """The smooth timed paths to try, fastest first, lazily; ``spent`` collects compute time."""
-
-    def timed(name: str, deviation: float) -> TimedMotion | None:
-        t0 = time.perf_counter()
-        try:
-            return time_parametrize(W, limits, method=name, max_deviation=deviation)
-        except ToppraError:
-            return None
-        finally:
-            spent.append(time.perf_counter() - t0)
-
-    first = []
-    if method in ("auto", "toppra-spline"):
-        spline = timed("toppra-spline", budget)
-        if spline is not None and (method != "auto" or spline.max_deviation_rad <= budget):
-            first.append((spline, budget))
-    blend = None
-    if method in ("auto", "toppra-blend"):
-        blend = timed("toppra-blend", budget)
-        if blend is not None:
-            first.append((blend, budget))
-    yield from sorted(first, key=lambda c: c[0].duration_s)
-    if blend is None:
-        return
-    deviation = blend.max_deviation_rad
-    for fraction in SMALLER_BLENDS:
-        smaller = budget * fraction
-        if deviation <= smaller:  # the arcs were already that close: the same path again
-            continue
-        blend = timed("toppra-blend", smaller)
-        if blend is None:
-            return
-        deviation = blend.max_deviation_rad
-        yield blend, smaller
-
-
 def time_motion(
     settings: PlanSettings,
     checks: _Checks,
@@ -210,9 +171,8 @@ def time_motion(
         return own
     rejected: list[Rejected] = []
     budget = settings.timing_deviation
-    for timed, used in _candidates(motion.waypoints, limits, settings.timing, budget, spent):
-        if timed.exact or timed.duration_s >= exact.duration_s:
-            continue  # no faster than stopping at the corners: nothing to gain
+    W = motion.waypoints
+    for timed, used in smooth_candidates(W, limits, exact, settings.timing, budget, spent):
         t0 = time.perf_counter()
         reason, clearance, line_error, samples = check_timed(checks, motion, timed)
         check_spent.append(time.perf_counter() - t0)
