@@ -31,7 +31,8 @@ is accepted only after its own check, as strict as the motion's:
 A smooth path that fails is rejected (the reason is kept), and the next candidate is tried:
 the faster of spline and blend, then the other, then blends with a tenth and a hundredth of the
 deviation budget (:func:`~swarmplan.planner.timing.methods.smooth_candidates`, the same choice
-as ``method="auto"``), then ``polyline-rest`` — which needs no check and always exists. A motion that
+as ``method="auto"``), then ``polyline-rest`` — which needs no check and always exists. A motion
+that
 is not clear itself (the plan reports it) is timed by ``polyline-rest``: it is executed as
 checked, never smoothed into something else.
 
