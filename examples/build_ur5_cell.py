@@ -5,7 +5,8 @@ targets: ``Scene.build`` takes the robot, the obstacle shapes and the targets in
 validates them like a scene file, and ``swarmplan.plan`` orders the eight targets, picks a
 configuration for each and checks the whole arm along every motion.
 
-Run (about 15 s; ``--quick``: smaller configuration sets, about 8 s)::
+Run (about 25 s of CPU on a busy 2-core machine; ``--quick``: smaller configuration sets and
+quicker IK, about 20 s)::
 
     python examples/build_ur5_cell.py [--quick] [--out DIR]
 
@@ -32,14 +33,14 @@ TARGETS_MM = [
     [600, 350, 150],
     [400, 380, 120],
 ]
-QUICK = {"set_size": 4, "set_anchors": 2, "set_samples": 16}
-"""[plan] keys of a quicker, smaller plan: fewer configurations per target."""
+QUICK = {"set_size": 4, "set_anchors": 2, "set_samples": 16, "direction": "forward"}
+"""[plan] keys of a quicker plan: fewer configurations per target, the tour one way round."""
 
 
 def main() -> None:
     """Build the cell, plan it, print its motions and write the plan."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="smaller configuration sets")
+    parser.add_argument("--quick", action="store_true", help="smaller sets, quicker IK")
     parser.add_argument("--out", type=Path, help="output folder (default: a temporary one)")
     args = parser.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="swarmplan-ur5-"))
@@ -57,6 +58,7 @@ def main() -> None:
         targets=TARGETS_MM,
         collision={"margin": 10, "link_margin": 10},  # every link keeps 10 mm
         plan=QUICK if args.quick else None,
+        ik={"preset": "fast"} if args.quick else None,  # fewer particles and iterations
     )
     result = swarmplan.plan(scene, seed=0)
 

@@ -5,7 +5,7 @@ example-robot-data ships the Panda's URDF; ``Robot.from_urdf`` reads it (its mes
 over its table and beside a crate, lengths in metres; its fingers, which do not move the hand's
 frame, are locked automatically.
 
-Run (about 10 s)::
+Run (about 20 s of CPU on a busy 2-core machine)::
 
     python examples/panda_from_urdf.py [--out DIR]
 

@@ -6,7 +6,7 @@ library's own pieces (``swarmplan.study``: run specs, an executor, the summary a
 convergence figure), and compares them with the exact optimum (Held-Karp). The full, resumable
 study is ``swarmplan study scenes/paper.toml --runs 1000 --groups 1,2,3 --out DIR``.
 
-Run (about 10 s)::
+Run (about 12 s of CPU on a busy 2-core machine)::
 
     python examples/paper_study.py [--runs N] [--iterations N] [--out DIR]
 

@@ -5,7 +5,8 @@ to keep 5 mm from the cylinders, which no configuration of targets 11 and 13 can
 README's first command (``swarmplan plan scenes/paper.toml --link-margin 1``), this plans it with
 a 1 mm link margin, and the plan is complete.
 
-Run (about 15 s; ``--quick``: smaller configuration sets, about 10 s)::
+Run (``--quick``: smaller configuration sets and quicker IK, about 25 s of CPU on a busy
+2-core machine; the full settings about 45 s)::
 
     python examples/plan_paper_scene.py [--quick] [--out DIR]
 
@@ -28,7 +29,7 @@ SCENE = Path(__file__).resolve().parents[1] / "scenes" / "paper.toml"
 def main() -> None:
     """Load the paper scene at a 1 mm link margin, plan it and write the plan."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="smaller configuration sets")
+    parser.add_argument("--quick", action="store_true", help="smaller sets, quicker IK")
     parser.add_argument("--out", type=Path, help="output folder (default: a temporary one)")
     args = parser.parse_args()
     out = args.out or Path(tempfile.mkdtemp(prefix="swarmplan-paper-"))
@@ -37,8 +38,9 @@ def main() -> None:
     # What --link-margin 1 does: 1 in the scene's unit (mm), held in metres.
     collision = replace(scene.collision, link_margin=1 * scene.scale)
     scene = replace(scene, collision=collision)
-    if args.quick:  # fewer configurations per target: a quicker plan, a little longer tour
-        scene = replace(scene, plan=replace(scene.plan, set_size=4, set_anchors=2, set_samples=16))
+    if args.quick:  # fewer configurations, quicker IK, one direction: a little longer tour
+        quick = replace(scene.plan, set_size=4, set_anchors=2, set_samples=16, direction="forward")
+        scene = replace(scene, plan=quick, ik=replace(scene.ik, preset="fast"))
 
     def progress(stage: str, info: dict) -> None:
         if info.get("event") == "done":

@@ -7,8 +7,8 @@ for revolute joints). Both are plain files any language reads; this reads them w
 and numpy, prints the motions and each joint's peak speed against its limit, and plots the
 joint angles over time. The fields are described in ``docs/plan-json.md``.
 
-Run (about 10 s without DIR: it first plans a small Table-1 arm scene into a temporary
-folder)::
+Run (about 12 s of CPU without DIR: it first plans a small Table-1 arm scene into a temporary
+folder; a second with one)::
 
     python examples/read_plan_outputs.py [DIR]     # DIR: a folder `swarmplan plan` wrote
 
@@ -40,7 +40,8 @@ def small_plan() -> Path:
         obstacles=[swarmplan.Cylinder("A", center=[150, 210], radius=20, z_min=0, z_max=250)],
         targets=[[400, 0, 60], [265, 52, 115], [312, 87, 193], [355, 100, 258]],
         collision={"link_margin": 1},
-        plan={"set_size": 4, "set_anchors": 2, "set_samples": 16},  # small: a quick plan
+        plan={"set_size": 4, "set_anchors": 2, "set_samples": 16, "direction": "forward"},
+        ik={"preset": "fast"},  # small sets and quick IK: a quick plan
     )
     out = Path(tempfile.mkdtemp(prefix="swarmplan-small-"))
     swarmplan.write_plan(swarmplan.plan(scene, seed=0), out)
