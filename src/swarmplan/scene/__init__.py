@@ -3,8 +3,8 @@
 :func:`load_scene` reads a file once, validates it (one line naming the file and the field on
 any problem) and converts it to SI; :meth:`Scene.build` makes the same scene from Python values
 (:mod:`~swarmplan.scene.tables` writes them as the table a file would hold, and the same code
-validates it). Nothing below this package (``collision/``, ``tour/``,
-``ik/``) imports it; :mod:`swarmplan.planner.setup` turns a scene into their inputs.
+validates it). Nothing below this package (``collision/``, ``tour/``, ``ik/``) imports it; the
+planner turns a scene into their inputs.
 """
 
 from swarmplan.scene.load import Scene, load_scene
