@@ -5,7 +5,7 @@ plan's problems are found by :mod:`~swarmplan.planner.report.problems`; this mod
 them.
 
 Lengths are written in the scene's unit, joint values in degrees (prismatic joints in the scene's
-unit). The plan.json schema is documented in the README ("plan.json").
+unit). The plan.json schema is documented in docs/plan-json.md.
 """
 
 from __future__ import annotations
