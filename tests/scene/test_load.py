@@ -240,7 +240,7 @@ def test_mutated_scene_is_valid_or_one_line_exit_2(tmp_path, capsys, where, acti
 def test_absent_sections_give_the_dataclass_defaults():
     # Each section's defaults are written once, in its dataclass: an empty table in metres
     # parses to exactly them (in another unit the lengths make a round trip through it).
-    from swarmplan.scene.fields import Fields
+    from swarmplan.io.fields import Fields
     from swarmplan.scene.plan_section import PlanSettings, parse_plan
     from swarmplan.scene.solver_sections import IKSettings, OrderSettings, parse_ik, parse_order
     from swarmplan.scene.task_sections import (

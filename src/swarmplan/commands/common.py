@@ -13,11 +13,11 @@ from typing import Any
 
 from swarmplan.errors import InputError
 from swarmplan.io import strict_json
+from swarmplan.io.fields import read_toml
+from swarmplan.io.units import METRES_PER_UNIT
 from swarmplan.robot import Robot
 from swarmplan.scene import Scene, load_scene
-from swarmplan.scene.fields import read_toml
 from swarmplan.scene.limits import SizeLimit, check_size, order_limits
-from swarmplan.scene.units import METRES_PER_UNIT
 
 
 @dataclass(frozen=True)

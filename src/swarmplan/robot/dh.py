@@ -47,9 +47,9 @@ import numpy as np
 
 from swarmplan.errors import RobotError
 from swarmplan.geometry import homogeneous, rotation_from_rpy
+from swarmplan.io.fields import Fields, read_toml
 from swarmplan.io.interrupts import import_guarded
-from swarmplan.scene.fields import Fields, read_toml
-from swarmplan.scene.units import METRES_PER_UNIT
+from swarmplan.io.units import METRES_PER_UNIT
 
 if TYPE_CHECKING:
     import yourdfpy

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from swarmplan.scene.fields import Fields
+from swarmplan.io.fields import Fields
 from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
 
 OBSTACLE_TYPES = ("box", "cylinder", "mesh", "sphere")

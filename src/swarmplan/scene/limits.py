@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 from swarmplan.errors import InputError
 
 if TYPE_CHECKING:
-    from swarmplan.scene.fields import Fields
+    from swarmplan.io.fields import Fields
 
 MEMORY_BUDGET_BYTES = 2 * 2**30
 """Most memory one size setting may make a solver allocate [bytes] (2 GiB)."""

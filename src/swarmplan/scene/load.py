@@ -24,8 +24,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from swarmplan.errors import RobotError, SceneError
+from swarmplan.io.fields import Fields, read_toml
+from swarmplan.io.units import METRES_PER_UNIT
 from swarmplan.robot import Robot, joint_unit_factor
-from swarmplan.scene.fields import Fields, read_toml
 from swarmplan.scene.geometry_sections import parse_obstacle, parse_targets
 from swarmplan.scene.plan_section import PlanSettings, parse_plan
 from swarmplan.scene.shapes import Obstacle
@@ -39,7 +40,6 @@ from swarmplan.scene.task_sections import (
     parse_joint_limits,
     parse_tour,
 )
-from swarmplan.scene.units import METRES_PER_UNIT
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """The scene's ``[plan]`` section, typed, validated and frozen: the planner's settings.
 
 :class:`PlanSettings` is a frozen dataclass in SI units with the defaults used when the section
-(or a key) is absent; :func:`parse_plan` reads it from a :class:`~swarmplan.scene.fields.Fields`
+(or a key) is absent; :func:`parse_plan` reads it from a :class:`~swarmplan.io.fields.Fields`
 table (lengths in the scene's unit) and reports a bad value as one line naming the file and the
 field.
 
@@ -25,7 +25,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from swarmplan.scene.fields import Fields
+from swarmplan.io.fields import Fields
 from swarmplan.scene.limits import PLAN_LIMITS, read_size
 
 MIN_SPACING_M = 1e-5
@@ -166,6 +166,6 @@ def parse_plan(fields: Fields, scale: float) -> PlanSettings:
 
 
 def _unit(scale: float) -> str:
-    from swarmplan.scene.units import METRES_PER_UNIT
+    from swarmplan.io.units import METRES_PER_UNIT
 
     return next((name for name, size in METRES_PER_UNIT.items() if size == scale), "units")

@@ -2,7 +2,7 @@
 
 Each section picks a solver and a parameter preset. It is a frozen dataclass in SI units with the
 defaults used when the section (or a key) is absent, and a ``parse_*`` function that reads it from
-a :class:`~swarmplan.scene.fields.Fields` table (lengths in the scene's unit) and reports a bad
+a :class:`~swarmplan.io.fields.Fields` table (lengths in the scene's unit) and reports a bad
 value as one line naming the file and the field. Each resolves its preset into the solver's own
 settings object (:meth:`OrderSettings.maco`, :meth:`IKSettings.solver_settings`); the algorithms
 never see this module.
@@ -41,7 +41,7 @@ from typing import Literal
 from swarmplan.errors import InputError
 from swarmplan.ik import DLSSettings, IKCost, PSOSettings, QPSOSettings
 from swarmplan.ik.problem import DEFAULT_TOLERANCE
-from swarmplan.scene.fields import Fields
+from swarmplan.io.fields import Fields
 from swarmplan.scene.limits import ik_limits, order_limits, read_size
 from swarmplan.tour.exact import MAX_EXACT_NODES
 from swarmplan.tour.maco import PRESETS as MACO_PRESETS

@@ -23,12 +23,12 @@ from typing import Any
 import numpy as np
 
 from swarmplan.errors import SceneError
+from swarmplan.io.units import METRES_PER_UNIT
 from swarmplan.robot import Robot
 from swarmplan.scene.plan_section import PlanSettings
 from swarmplan.scene.shapes import Box, Cylinder, Mesh, Obstacle, Sphere
 from swarmplan.scene.solver_sections import IKSettings, OrderSettings
 from swarmplan.scene.task_sections import CollisionSettings, TourSettings
-from swarmplan.scene.units import METRES_PER_UNIT
 
 BUILD_FILE = "<Scene.build>"
 """What messages and :attr:`Scene.path <swarmplan.scene.Scene.path>` name for a built scene."""

@@ -3,7 +3,7 @@
 The sections are ``[tour]``, ``[collision]`` and the joint limits of ``[robot]``: what a plan
 must satisfy whichever solvers make it. Each is a frozen dataclass in SI units with the defaults
 used when the section (or a key) is absent, and a ``parse_*`` function that reads it from a
-:class:`~swarmplan.scene.fields.Fields` table (lengths in the scene's unit) and reports a bad value
+:class:`~swarmplan.io.fields.Fields` table (lengths in the scene's unit) and reports a bad value
 as one line naming the file and the field. The solver sections are in
 :mod:`swarmplan.scene.solver_sections`, the planner's in :mod:`swarmplan.scene.plan_section`.
 
@@ -24,7 +24,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from swarmplan.scene.fields import Fields
+from swarmplan.io.fields import Fields
 
 # -- [tour] ----------------------------------------------------------------------------------
 

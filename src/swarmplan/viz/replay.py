@@ -20,10 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from swarmplan.errors import InputError
+from swarmplan.io.fields import Fields
 from swarmplan.io.strict_json import read_plan_json
 from swarmplan.planner.result import Plan
 from swarmplan.scene import Scene, load_scene
-from swarmplan.scene.fields import Fields
 from swarmplan.viz.animation import (
     AnimationSummary,
     animate,

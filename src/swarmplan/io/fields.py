@@ -54,7 +54,7 @@ def _is_number(value: Any) -> bool:
 
 
 def _unit_name(scale: float) -> str:
-    from swarmplan.scene.units import METRES_PER_UNIT
+    from swarmplan.io.units import METRES_PER_UNIT
 
     names = [name for name, size in METRES_PER_UNIT.items() if size == scale]
     return names[0] if names else "file units"
