@@ -7,7 +7,7 @@ import pytest
 
 from swarmplan.errors import InfeasibleError
 from swarmplan.tour import TourProblem, nearest_neighbour, solve_exact, solve_two_opt, two_opt
-from swarmplan.tour.local_search import two_opt_batch
+from swarmplan.tour.search.local_search import two_opt_batch
 
 
 def best_neighbour(problem: TourProblem, order) -> float:

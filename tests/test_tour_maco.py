@@ -10,9 +10,9 @@ import pytest
 from swarmplan.errors import InfeasibleError, InputError
 from swarmplan.planner.setup import tour_problem
 from swarmplan.tour import MacoSettings, TourProblem, solve_exact, solve_maco
-from swarmplan.tour.dense_colony import _construct
-from swarmplan.tour.maco import _exchange
-from swarmplan.tour.pheromone import _merge
+from swarmplan.tour.colony.dense_colony import _construct
+from swarmplan.tour.colony.maco import _exchange
+from swarmplan.tour.colony.pheromone import _merge
 
 
 @pytest.fixture(scope="module")

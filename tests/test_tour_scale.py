@@ -20,11 +20,11 @@ from swarmplan.tour import (
     solve_maco,
     solve_two_opt,
 )
-from swarmplan.tour.candidate_acs import construct, edge_slots
-from swarmplan.tour.dense_colony import _DenseColony
-from swarmplan.tour.maco import REFERENCE_MIN_N, _colony
-from swarmplan.tour.neighbour_search import changed_targets, neighbour_two_opt, search_scale
-from swarmplan.tour.neighbours import candidate_lists
+from swarmplan.tour.colony.candidate_acs import construct, edge_slots
+from swarmplan.tour.colony.dense_colony import _DenseColony
+from swarmplan.tour.colony.maco import REFERENCE_MIN_N, _colony
+from swarmplan.tour.search.neighbour_search import changed_targets, neighbour_two_opt, search_scale
+from swarmplan.tour.search.neighbours import candidate_lists
 
 BEST_KNOWN = {"pillars24": 2.8309229594098837, "forest30": 2.911932240396004}
 """Best known tours [m]: LKH-3 (5 seeds x 20 runs) and 5 long MACO runs agree on them."""

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from swarmplan.tour.maco import MacoSettings, solve_maco
+from swarmplan.tour.colony.maco import MacoSettings, solve_maco
 from swarmplan.tour.problem import TourProblem
 
 PAPER_RESULTS_MM = {1: 2188.8189, 2: 2170.0261, 3: 2122.6391}

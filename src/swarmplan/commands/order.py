@@ -16,8 +16,8 @@ from swarmplan.scene import load_scene
 from swarmplan.scene.limits import check_size, order_limits
 from swarmplan.scene.solver_sections import ORDER_SOLVERS
 from swarmplan.tour import MAX_EXACT_NODES, reference_length, solve_exact
+from swarmplan.tour.colony.maco import PRESETS
 from swarmplan.tour.lkh import REFERENCE_MISSING
-from swarmplan.tour.maco import PRESETS
 
 
 def register(sub: argparse._SubParsersAction) -> None:

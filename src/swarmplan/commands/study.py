@@ -38,7 +38,7 @@ from swarmplan.study import (
     summarise,
 )
 from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, solve_exact
-from swarmplan.tour.maco import PRESETS
+from swarmplan.tour.colony.maco import PRESETS
 
 RUNS_FILE = "runs.jsonl"
 CONFIG_FILE = "study.json"

@@ -43,9 +43,9 @@ from swarmplan.ik import DLSSettings, IKCost, PSOSettings, QPSOSettings
 from swarmplan.ik.problem import DEFAULT_TOLERANCE
 from swarmplan.scene.fields import Fields
 from swarmplan.scene.limits import ik_limits, order_limits, read_size
+from swarmplan.tour.colony.maco import PRESETS as MACO_PRESETS
+from swarmplan.tour.colony.maco import MacoSettings
 from swarmplan.tour.exact import MAX_EXACT_NODES
-from swarmplan.tour.maco import PRESETS as MACO_PRESETS
-from swarmplan.tour.maco import MacoSettings
 
 # -- [order] ---------------------------------------------------------------------------------
 

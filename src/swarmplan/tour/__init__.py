@@ -6,14 +6,20 @@ solver; each returns a frozen :class:`TourResult`::
     problem = TourProblem(lengths, closed=True, first=0)   # or planner.setup.tour_problem(scene)
     result = solve_maco(problem, MacoSettings.preset("tuned"), seed=1)
     optimum = solve_exact(problem)
+
+Layout: the problem (:mod:`~swarmplan.tour.problem`), the result (:mod:`~swarmplan.tour.result`),
+Held–Karp (:mod:`~swarmplan.tour.exact`) and LKH-3 through elkai (:mod:`~swarmplan.tour.lkh`) sit
+here; the ant colonies in :mod:`swarmplan.tour.colony`, the local searches (numpy 2-opt/Or-opt,
+neighbour-list 2-opt/Or-opt/3-opt/Lin–Kernighan) in :mod:`swarmplan.tour.search`. Imports run one
+way: ``colony`` → ``search`` → ``problem``/``result``.
 """
 
+from swarmplan.tour.colony.maco import MacoSettings, solve_maco
 from swarmplan.tour.exact import MAX_EXACT_NODES, solve_exact
 from swarmplan.tour.lkh import lkh_available, reference_length, solve_lkh
-from swarmplan.tour.local_search import nearest_neighbour, solve_two_opt, two_opt
-from swarmplan.tour.maco import MacoSettings, solve_maco
 from swarmplan.tour.problem import TourProblem
 from swarmplan.tour.result import TourResult
+from swarmplan.tour.search.local_search import nearest_neighbour, solve_two_opt, two_opt
 
 __all__ = [
     "MAX_EXACT_NODES",

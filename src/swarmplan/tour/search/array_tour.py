@@ -2,7 +2,7 @@
 
 A cyclic tour is an int64 array ``tour`` (open tours: with the dummy node ``n`` on a fixed edge
 to ``first``) and its inverse ``pos`` (``tour[pos[c]] == c``). This module holds the compiled
-primitives of :mod:`swarmplan.tour.neighbour_search`:
+primitives of :mod:`swarmplan.tour.search.neighbour_search`:
 
 * the search's distance (:func:`_dist`: 0 to the dummy, blocked pairs capped at ``big``) and
   the fixed edge test (:func:`_fixed`);
@@ -12,9 +12,9 @@ primitives of :mod:`swarmplan.tour.neighbour_search`:
   applied as sequences of such swaps.
 
 Numba's cache checks only the file a jitted function is defined in, so the functions compiled
-with these inlined or linked in (:mod:`swarmplan.tour.three_opt`,
-:mod:`swarmplan.tour.dont_look`) keep a stale cached copy after an edit here: delete
-``src/swarmplan/tour/__pycache__`` (or touch those modules) when changing this file.
+with these inlined or linked in (:mod:`swarmplan.tour.search.three_opt`,
+:mod:`swarmplan.tour.search.dont_look`) keep a stale cached copy after an edit here: delete
+``src/swarmplan/tour/search/__pycache__`` (or touch those modules) when changing this file.
 """
 
 from __future__ import annotations

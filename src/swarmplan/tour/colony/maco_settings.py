@@ -1,6 +1,6 @@
 """Parameters of one ACS/MACO run: :class:`MacoSettings`, its presets and its choices.
 
-The solver that reads them is :func:`swarmplan.tour.maco.solve_maco`.
+The solver that reads them is :func:`swarmplan.tour.colony.maco.solve_maco`.
 
 Decisions where the paper is vague (each switchable in :class:`MacoSettings`):
 
@@ -79,11 +79,11 @@ class MacoSettings:
             (``None``: always run every iteration); the history is then shorter.
         candidates: ``k``: ants choose among each target's k nearest unblocked targets
             (ACS candidate lists), pheromone is kept on those edges only, and construction and
-            local search are the compiled ones (:mod:`swarmplan.tour.candidate_acs`,
-            :mod:`swarmplan.tour.neighbour_search`); ``None``: every target, the paper's Eq. 7
-            on full (n, n) matrices in numpy.
+            local search are the compiled ones (:mod:`swarmplan.tour.colony.candidate_acs`,
+            :mod:`swarmplan.tour.search.neighbour_search`); ``None``: every target, the
+            paper's Eq. 7 on full (n, n) matrices in numpy.
         candidates_min_n: Use candidate lists only from this many targets on; smaller problems
-            take the numpy path (:mod:`swarmplan.tour.maco`: the choice of path).
+            take the numpy path (:mod:`swarmplan.tour.colony.maco`: the choice of path).
         three_opt: On the candidate-list path, the local search also tries sequential 3-opt
             moves (ignored by the numpy path, whose search is 2-opt + Or-opt).
         lk_depth: With ``three_opt``: chain up to this many 3-opt moves Lin–Kernighan style

@@ -8,21 +8,21 @@ start at the problem's first target. ``groups = 1`` is plain ACS.
 * *numpy* (``candidates = None``, and every problem below ``candidates_min_n`` targets): each
   of the ``n − 1`` steps is one set of numpy operations on (ants, n) arrays; pheromone and
   heuristic are full (n, n) matrices; the local search is the exact best-improvement 2-opt +
-  Or-opt of :mod:`swarmplan.tour.local_search`, O(n²) per applied move. The ``paper`` preset
-  always takes it (the study numbers of docs/ordering.md are unchanged, bit for bit).
+  Or-opt of :mod:`swarmplan.tour.search.local_search`, O(n²) per applied move. The ``paper``
+  preset always takes it (the study numbers of docs/ordering.md are unchanged, bit for bit).
 * *candidate lists* (``candidates = k``): what ACS implementations do at scale. Each ant
-  chooses among the k nearest unblocked targets of its position (:mod:`swarmplan.tour.
-  neighbours`), pheromone is stored on those (n, k) edge slots only (O(n·k)), construction is
-  compiled (:mod:`swarmplan.tour.candidate_acs`) and the local search is neighbour-list 2-opt
-  + Or-opt with don't-look bits, optionally sequential 3-opt and Lin–Kernighan chains of them
-  (:mod:`swarmplan.tour.neighbour_search`), all with numba. From :data:`REFERENCE_MIN_N`
-  (200) targets on, an ant's search starts only from the targets whose tour neighbours differ
-  from the best tour so far: at 500–1000 targets that halves the time per iteration for the
-  same quality (0.14–0.20 % above LKH-3 either way); below it costs reliability (the first
-  version of scenes/pillars24.toml: 87 % instead of 100 % of runs at the best known tour, the
-  current one: 100 % either way; 150 generated targets: 2 of 80 runs more than 0.2 % above LKH
-  instead of 0 of 80, the worst 0.26 % instead of 0.11 %) for a saving that matters little
-  there (1.7× per iteration).
+  chooses among the k nearest unblocked targets of its position
+  (:mod:`swarmplan.tour.search.neighbours`), pheromone is stored on those (n, k) edge slots only
+  (O(n·k)), construction is compiled (:mod:`swarmplan.tour.colony.candidate_acs`) and the local
+  search is neighbour-list 2-opt + Or-opt with don't-look bits, optionally sequential 3-opt and
+  Lin–Kernighan chains of them (:mod:`swarmplan.tour.search.neighbour_search`), all with numba.
+  From :data:`REFERENCE_MIN_N` (200) targets on, an ant's search starts only from the targets
+  whose tour neighbours differ from the best tour so far: at 500–1000 targets that halves the
+  time per iteration for the same quality (0.14–0.20 % above LKH-3 either way); below it costs
+  reliability (the first version of scenes/pillars24.toml: 87 % instead of 100 % of runs at the
+  best known tour, the current one: 100 % either way; 150 generated targets: 2 of 80 runs more
+  than 0.2 % above LKH instead of 0 of 80, the worst 0.26 % instead of 0.11 %) for a saving
+  that matters little there (1.7× per iteration).
 
 The ``tuned`` preset takes the candidate path from 50 targets on (k = 12, 3-opt, chains of up
 to 5): below that the numpy path is fast (0.2–0.6 s) and needs no compiler start-up (importing
@@ -33,11 +33,12 @@ search grows as n³ (150 targets: 18 s where the candidate path takes 0.4–1 s;
 pairs stay exact on both paths: they are never candidates, have η = 0, and a tour that uses one
 has length ``inf`` and is never returned (:class:`InfeasibleError` when no ant finds another).
 
-Where it lives: the settings and presets in :mod:`swarmplan.tour.maco_settings`, the numpy
-colony (construction, local search, Eq. 14 increments) in :mod:`swarmplan.tour.dense_colony`,
-the candidate-list colony in :mod:`swarmplan.tour.candidate_colony`, τ0 and the global update
-(Eq. 11, 13) in :mod:`swarmplan.tour.pheromone`; here the solve loop, the groups' bests
-(Eq. 12) and their random exchange.
+Where it lives (the sub-package :mod:`swarmplan.tour.colony`): the settings and presets in
+:mod:`~swarmplan.tour.colony.maco_settings`, the numpy colony (construction, local search, Eq. 14
+increments) in :mod:`~swarmplan.tour.colony.dense_colony`, the candidate-list colony in
+:mod:`~swarmplan.tour.colony.candidate_colony`, τ0 and the global update (Eq. 11, 13) in
+:mod:`~swarmplan.tour.colony.pheromone`; here the solve loop, the groups' bests (Eq. 12) and
+their random exchange.
 """
 
 from __future__ import annotations
@@ -48,10 +49,10 @@ from collections.abc import Callable
 import numpy as np
 
 from swarmplan.errors import InfeasibleError
-from swarmplan.tour.candidate_colony import REFERENCE_MIN_N, _CandidateColony
-from swarmplan.tour.dense_colony import _DenseColony
-from swarmplan.tour.maco_settings import PRESETS, MacoSettings
-from swarmplan.tour.pheromone import _merge, _nn_length, _update
+from swarmplan.tour.colony.candidate_colony import REFERENCE_MIN_N, _CandidateColony
+from swarmplan.tour.colony.dense_colony import _DenseColony
+from swarmplan.tour.colony.maco_settings import PRESETS, MacoSettings
+from swarmplan.tour.colony.pheromone import _merge, _nn_length, _update
 from swarmplan.tour.problem import TourProblem
 from swarmplan.tour.result import TourResult
 

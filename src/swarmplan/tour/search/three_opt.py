@@ -3,13 +3,13 @@
 LKH's ``Best3OptMove`` (:func:`_best3`: the best sequential 3-opt move from a removed edge,
 new edges from the candidate lists, every partial gain positive, no tabu edge removed) and
 ``Make3OptMove`` (:func:`_make3`: that move applied as two or three of LKH's ``Flip``,
-:func:`_flip`, each a logged 2-opt swap of :mod:`swarmplan.tour.array_tour`). The tabu list
-holds the edges a Lin–Kernighan chain has added, which the chain may not remove again; the
-chain itself is driven by :mod:`swarmplan.tour.dont_look`.
+:func:`_flip`, each a logged 2-opt swap of :mod:`swarmplan.tour.search.array_tour`). The tabu
+list holds the edges a Lin–Kernighan chain has added, which the chain may not remove again; the
+chain itself is driven by :mod:`swarmplan.tour.search.dont_look`.
 
-Numba's cache checks only the file a jitted function is defined in: after an edit here,
-delete ``src/swarmplan/tour/__pycache__`` (or touch :mod:`swarmplan.tour.dont_look`), whose
-cached search would otherwise keep the old code.
+Numba's cache checks only the file a jitted function is defined in: after an edit here, delete
+``src/swarmplan/tour/search/__pycache__`` (or touch :mod:`swarmplan.tour.search.dont_look`),
+whose cached search would otherwise keep the old code.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from swarmplan.tour.array_tour import _between, _dist, _fixed, _pred, _step, _succ, _swap2
+from swarmplan.tour.search.array_tour import _between, _dist, _fixed, _pred, _step, _succ, _swap2
 
 
 @njit(cache=True)

@@ -1,32 +1,33 @@
 """The candidate-list colony: MACO's path for big problems, driving the compiled kernels.
 
 Each ant chooses among the k nearest unblocked targets of its position
-(:mod:`swarmplan.tour.neighbours`), pheromone lives on those (n, k) edge slots only, the
-construction is compiled (:mod:`swarmplan.tour.candidate_acs`) and the local search is
+(:mod:`swarmplan.tour.search.neighbours`), pheromone lives on those (n, k) edge slots only, the
+construction is compiled (:mod:`swarmplan.tour.colony.candidate_acs`) and the local search is
 neighbour-list 2-opt + Or-opt with don't-look bits, optionally 3-opt and Lin–Kernighan chains
-(:mod:`swarmplan.tour.neighbour_search`). The rules are the numpy colony's
-(:mod:`swarmplan.tour.dense_colony`); when this path is taken: :mod:`swarmplan.tour.maco`.
+(:mod:`swarmplan.tour.search.neighbour_search`). The rules are the numpy colony's
+(:mod:`swarmplan.tour.colony.dense_colony`); when this path is taken:
+:mod:`swarmplan.tour.colony.maco`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from swarmplan.tour.maco_settings import MacoSettings
-from swarmplan.tour.pheromone import _edges
+from swarmplan.tour.colony.maco_settings import MacoSettings
+from swarmplan.tour.colony.pheromone import _edges
 from swarmplan.tour.problem import TourProblem
 
 REFERENCE_MIN_N = 200
 """From this many targets on, the candidate path's local search starts from the targets whose
-tour neighbours differ from the best tour so far only (:mod:`swarmplan.tour.maco`)."""
+tour neighbours differ from the best tour so far only (:mod:`swarmplan.tour.colony.maco`)."""
 
 
 class _CandidateColony:
     """The compiled path: candidate lists, pheromone on (n, k) slots, neighbour-list search."""
 
     def __init__(self, problem: TourProblem, s: MacoSettings) -> None:
-        from swarmplan.tour.neighbour_search import search_scale
-        from swarmplan.tour.neighbours import candidate_lists
+        from swarmplan.tour.search.neighbour_search import search_scale
+        from swarmplan.tour.search.neighbours import candidate_lists
 
         self.problem, self.s = problem, s
         self.lists = candidate_lists(problem, s.candidates or 2)
@@ -38,7 +39,7 @@ class _CandidateColony:
         self._eta_beta = None
 
     def construct(self, rng, tau, group_index, zeta, beta, tau0) -> np.ndarray:
-        from swarmplan.tour.candidate_acs import construct
+        from swarmplan.tour.colony.candidate_acs import construct
 
         n, m = self.problem.n, len(group_index)
         draws = rng.random((n, m))
@@ -51,7 +52,7 @@ class _CandidateColony:
         )  # fmt: skip
 
     def improve(self, orders, lengths, g: int, k: int, best) -> None:
-        from swarmplan.tour.neighbour_search import neighbour_two_opt
+        from swarmplan.tour.search.neighbour_search import neighbour_two_opt
 
         per = len(lengths) // g
         ranked = np.argsort(lengths.reshape(g, per), axis=1, kind="stable")[:, :k]
@@ -70,7 +71,7 @@ class _CandidateColony:
 
     def increments(self, dep_orders, dep_lengths, orders, lengths, group_of_ant) -> np.ndarray:
         """Δτ_Gd on the candidate slots (Eq. 14), shape (g, n, k); both slots of an edge."""
-        from swarmplan.tour.candidate_acs import edge_slots
+        from swarmplan.tour.colony.candidate_acs import edge_slots
 
         closed = self.problem.closed
         g = len(dep_lengths)

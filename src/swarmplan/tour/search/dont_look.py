@@ -4,12 +4,12 @@ For each target ``t1`` taken from the queue, every move from it is evaluated: 2-
 ``t1``'s edge on either side, the new edge from ``t1`` to a candidate shorter than the removed
 one), Or-opt (a segment of 1–3 targets with ``t1`` at one end moved between two other
 neighbours, either way round) and, with ``three_opt``, sequential 3-opt
-(:func:`~swarmplan.tour.three_opt._best3`). The best of them that gains more than ``eps`` is
-applied; when none does and ``depth`` > 1, a Lin–Kernighan chain of 3-opt moves is tried and
-undone unless it ends with a gain. After an applied move the end points of every changed edge
-and ``t1`` are queued again; a target whose moves all fail leaves the queue. The entry point
-and the design (neighbour lists, the open tour's dummy, blocked pairs at ``big``) are in
-:mod:`swarmplan.tour.neighbour_search`.
+(:func:`~swarmplan.tour.search.three_opt._best3`). The best of them that gains more than
+``eps`` is applied; when none does and ``depth`` > 1, a Lin–Kernighan chain of 3-opt moves is
+tried and undone unless it ends with a gain. After an applied move the end points of every
+changed edge and ``t1`` are queued again; a target whose moves all fail leaves the queue. The
+entry point and the design (neighbour lists, the open tour's dummy, blocked pairs at ``big``)
+are in :mod:`swarmplan.tour.search.neighbour_search`.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from swarmplan.tour.array_tour import _dist, _fixed, _pred, _step, _succ, _swap2, _undo
-from swarmplan.tour.three_opt import _best3, _make3
+from swarmplan.tour.search.array_tour import _dist, _fixed, _pred, _step, _succ, _swap2, _undo
+from swarmplan.tour.search.three_opt import _best3, _make3
 
 
 @njit(cache=True)

@@ -1,12 +1,12 @@
 """Neighbour-list 2-opt and Or-opt with don't-look bits (numba): the design and the entry point.
 
-The numpy local search (:mod:`swarmplan.tour.local_search`) evaluates every move of a tour at
-once, O(n²) per applied move: exact best-improvement, fast below ~50 targets, hopeless at 1000.
-This one is the classic scalable form:
+The numpy local search (:mod:`swarmplan.tour.search.local_search`) evaluates every move of a
+tour at once, O(n²) per applied move: exact best-improvement, fast below ~50 targets, hopeless
+at 1000. This one is the classic scalable form:
 
 * **Neighbour lists.** From a target ``t1``, only moves whose new edge joins ``t1`` to one of
-  its candidates (:mod:`swarmplan.tour.neighbours`, the k nearest unblocked targets) are tried;
-  2-opt also requires that new edge to be shorter than the removed one next to ``t1`` (every
+  its candidates (:mod:`swarmplan.tour.search.neighbours`, the k nearest unblocked targets) are
+  tried; 2-opt also requires that new edge to be shorter than the removed one next to ``t1`` (every
   improving 2-opt move passes that test from one of its ends), Or-opt that it be shorter than
   what removing the segment saves. (An open tour's free end is the exception: its edge to the
   dummy costs 0, so from the last target every candidate is tried.)
@@ -27,9 +27,9 @@ when a move can remove it, and a feasible tour never gains one (a move that adds
 edge must remove one to gain); the caller measures the result with the true lengths.
 
 The compiled parts: the array tour and its logged 2-opt swaps
-(:mod:`swarmplan.tour.array_tour`), 3-opt moves and Lin–Kernighan chains
-(:mod:`swarmplan.tour.three_opt`) and the don't-look-bits loop that chooses and applies the
-moves (:mod:`swarmplan.tour.dont_look`). This module holds the entry point
+(:mod:`swarmplan.tour.search.array_tour`), 3-opt moves and Lin–Kernighan chains
+(:mod:`swarmplan.tour.search.three_opt`) and the don't-look-bits loop that chooses and applies
+the moves (:mod:`swarmplan.tour.search.dont_look`). This module holds the entry point
 (:func:`neighbour_two_opt`) and what it needs in Python: the search's scale and the targets
 that start in the queue.
 """
@@ -38,9 +38,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarmplan.tour.dont_look import _improve_tours
-from swarmplan.tour.neighbours import CandidateLists
 from swarmplan.tour.problem import TourProblem
+from swarmplan.tour.search.dont_look import _improve_tours
+from swarmplan.tour.search.neighbours import CandidateLists
 
 
 def changed_targets(orders: np.ndarray, reference: np.ndarray, closed: bool) -> np.ndarray:
@@ -92,8 +92,8 @@ def neighbour_two_opt(
     Args:
         problem: The tour problem.
         orders: Tours, shape (m, n) or (n,), each starting at ``problem.first``.
-        lists: Candidate lists of the problem (:func:`~swarmplan.tour.neighbours.
-            candidate_lists`).
+        lists: Candidate lists of the problem
+            (:func:`~swarmplan.tour.search.neighbours.candidate_lists`).
         three_opt: Also try sequential 3-opt moves (LKH's ``Best3OptMove`` cases): new edges
             from candidate lists, every partial gain positive.
         depth: With ``three_opt``: when no move improves from a target, chain up to ``depth``

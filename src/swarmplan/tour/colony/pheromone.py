@@ -5,16 +5,16 @@ cancels), τ0 = Q / L_nn for the paper rule and 1 / (n · L_nn) for ACS with loc
 L_nn is the nearest-neighbour tour length (or n · mean feasible pair length when that tour is
 blocked); τ never drops below τ0 · 1e-100 (guards against underflow when ρ → 1).
 
-Eq. 13's merge of the groups' increments (``merge``) and the evaporation rule
-(``evaporate``) are choices of :class:`swarmplan.tour.maco_settings.MacoSettings`.
+Eq. 13's merge of the groups' increments (``merge``) and the evaporation rule (``evaporate``)
+are choices of :class:`swarmplan.tour.colony.maco_settings.MacoSettings`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from swarmplan.tour.local_search import nearest_neighbour
 from swarmplan.tour.problem import TourProblem
+from swarmplan.tour.search.local_search import nearest_neighbour
 
 
 def _nn_length(problem: TourProblem) -> float:

@@ -1,7 +1,7 @@
 """ACS tour construction on candidate lists, compiled with numba (MACO's path for big problems).
 
-The same rules as :func:`swarmplan.tour.dense_colony._construct` (Eq. 7–10, ``q0``, the local
-update), restricted the way ACS implementations restrict them (Dorigo & Gambardella 1997):
+The same rules as :func:`swarmplan.tour.colony.dense_colony._construct` (Eq. 7–10, ``q0``, the
+local update), restricted the way ACS implementations restrict them (Dorigo & Gambardella 1997):
 
 * An ant at ``a`` chooses among the unvisited members of ``a``'s candidate list (its k nearest
   unblocked targets) with probability ∝ τ^ζ η^β, or takes the arg-max with probability ``q0``.
@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from swarmplan.tour.neighbours import CandidateLists
+from swarmplan.tour.search.neighbours import CandidateLists
 
 
 @njit(cache=True)

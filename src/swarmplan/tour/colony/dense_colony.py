@@ -1,9 +1,9 @@
 """The numpy colony: pheromone and heuristic on full (n, n) matrices, all ants vectorised.
 
 MACO's path without candidate lists (``candidates = None``) or below ``candidates_min_n``
-targets (the choice of path: :mod:`swarmplan.tour.maco`). Each of the ``n − 1`` construction
-steps is one set of numpy operations on (ants, n) arrays; the local search is the exact
-best-improvement 2-opt + Or-opt of :mod:`swarmplan.tour.local_search`.
+targets (the choice of path: :mod:`swarmplan.tour.colony.maco`). Each of the ``n − 1``
+construction steps is one set of numpy operations on (ants, n) arrays; the local search is the
+exact best-improvement 2-opt + Or-opt of :mod:`swarmplan.tour.search.local_search`.
 
 Construction (Eq. 7–10): ant at node ``a`` moves to an unvisited ``k`` with probability
 ∝ τ(a, k)^ζ · η(a, k)^β, η = 1/d (Eq. 9), by roulette wheel (Eq. 8, 10); with probability ``q0``
@@ -16,7 +16,8 @@ weights of all feasible moves underflow to zero, the ant picks uniformly among t
 The ACS local update τ ← (1 − ξ) τ + ξ τ0 is applied once per step to the edges the ants just
 took (an edge taken by several ants in the same step is updated once); it acts on this
 iteration's working copy of the pheromone, so it spreads the ants of one iteration while the
-pool itself changes only through the global update (:mod:`swarmplan.tour.pheromone`).
+pool itself changes only through the global update
+(:mod:`swarmplan.tour.colony.pheromone`).
 
 The increments Δτ_Gd of Eq. 14 are full (g, n, n) matrices here.
 """
@@ -25,10 +26,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarmplan.tour.local_search import search_matrix, two_opt_batch
-from swarmplan.tour.maco_settings import MacoSettings
-from swarmplan.tour.pheromone import _edges
+from swarmplan.tour.colony.maco_settings import MacoSettings
+from swarmplan.tour.colony.pheromone import _edges
 from swarmplan.tour.problem import TourProblem
+from swarmplan.tour.search.local_search import search_matrix, two_opt_batch
 
 
 class _DenseColony:
