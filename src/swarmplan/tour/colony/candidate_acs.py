@@ -28,10 +28,112 @@ from numba import njit
 from swarmplan.tour.search.neighbours import CandidateLists
 
 
+@njit(cache=True, inline="always")
+def _candidate_weights(w, nbr, cnt, visited, tau, eta_beta, ant, a, g, zeta):
+    """τ^ζ η^β of each candidate slot of ``a`` into ``w`` (0 where visited), for one ant.
+
+    Returns:
+        ``(total, free, best_s)``: the weights' sum, how many candidates are unvisited and the
+        slot of the largest weight (−1 when none is).
+    """
+    total = 0.0
+    best_w = -1.0
+    best_s = -1
+    free = 0
+    for s in range(cnt[a]):
+        c = nbr[a, s]
+        if visited[ant, c]:
+            w[s] = 0.0
+            continue
+        t = tau[g, a, s]
+        v = (t if zeta == 1.0 else t**zeta) * eta_beta[a, s]
+        w[s] = v
+        total += v
+        free += 1
+        if v > best_w:
+            best_w = v
+            best_s = s
+    return total, free, best_s
+
+
+@njit(cache=True, inline="always")
+def _roulette(w, count, u):
+    """The roulette wheel: the first slot whose cumulative weight in ``w[:count]`` exceeds ``u``.
+
+    (The last slot with a positive weight if rounding leaves ``u`` above the sum; −1 if none.)
+    """
+    pick = -1
+    acc = 0.0
+    for s in range(count):
+        if w[s] > 0.0:
+            acc += w[s]
+            pick = s
+            if acc > u:
+                break
+    return pick
+
+
+@njit(cache=True, inline="always")
+def _nth_free(nbr, cnt, visited, ant, a, r):
+    """The slot of the ``r``-th (from 0) candidate of ``a`` that the ant has not visited."""
+    pick = -1
+    for s in range(cnt[a]):
+        if not visited[ant, nbr[a, s]]:
+            if r == 0:
+                pick = s
+                break
+            r -= 1
+    return pick
+
+
+@njit(cache=True, inline="always")
+def _nearest_unvisited(d, visited, ant, a, n):
+    """Where an ant at ``a`` goes when all of ``a``'s candidates are visited.
+
+    The nearest unvisited unblocked target, or, when every unvisited target is blocked from
+    ``a`` (the ant is stuck), the first unvisited one.
+    """
+    nearest = -1
+    best_d = np.inf
+    for j in range(n):
+        if not visited[ant, j] and d[a, j] < best_d:
+            best_d = d[a, j]
+            nearest = j
+    if nearest < 0:  # stuck: every remaining target is blocked from a
+        for j in range(n):
+            if not visited[ant, j]:
+                nearest = j
+                break
+    return nearest
+
+
+@njit(cache=True, inline="always")
+def _local_update(tau, nbr, rev, group_index, current, slot, xi, tau0, new):
+    """ACS's local update τ ← (1 − ξ) τ + ξ τ0 on the candidate slots the ants just took.
+
+    All new values come from the trail before the step (``new`` is scratch space, one per ant),
+    and both slots of an edge that is a candidate of both its ends are set.
+    """
+    m = len(slot)
+    for ant in range(m):
+        if slot[ant] >= 0:
+            new[ant] = (1.0 - xi) * tau[group_index[ant], current[ant], slot[ant]] + xi * tau0
+    for ant in range(m):
+        s = slot[ant]
+        if s >= 0:
+            g = group_index[ant]
+            a = current[ant]
+            tau[g, a, s] = new[ant]
+            r = rev[a, s]
+            if r >= 0:
+                tau[g, nbr[a, s], r] = new[ant]
+
+
 @njit(cache=True)
 def _construct_kernel(
     d, nbr, cnt, rev, tau, group_index, first, zeta, eta_beta, q0, xi, tau0, draws, greedy, orders
 ):
+    """All ants' tours into ``orders`` (m, n), one step at a time (arguments: :func:`construct`)."""
     m, n = orders.shape
     k = nbr.shape[1]
     visited = np.zeros((m, n), dtype=np.bool_)
@@ -47,77 +149,25 @@ def _construct_kernel(
     for step in range(1, n):
         for ant in range(m):
             a = current[ant]
-            g = group_index[ant]
-            total = 0.0
-            best_w = -1.0
-            best_s = -1
-            free = 0
-            for s in range(cnt[a]):
-                c = nbr[a, s]
-                if visited[ant, c]:
-                    w[s] = 0.0
-                    continue
-                t = tau[g, a, s]
-                v = (t if zeta == 1.0 else t**zeta) * eta_beta[a, s]
-                w[s] = v
-                total += v
-                free += 1
-                if v > best_w:
-                    best_w = v
-                    best_s = s
-            pick = -1
+            total, free, best_s = _candidate_weights(
+                w, nbr, cnt, visited, tau, eta_beta, ant, a, group_index[ant], zeta
+            )
             if free > 0:
                 if total > 0.0:
                     if q0 > 0.0 and greedy[step, ant] < q0:
                         pick = best_s
                     else:
-                        u = draws[step, ant] * total
-                        acc = 0.0
-                        for s in range(cnt[a]):
-                            if w[s] > 0.0:
-                                acc += w[s]
-                                pick = s
-                                if acc > u:
-                                    break
+                        pick = _roulette(w, cnt[a], draws[step, ant] * total)
                 else:  # weights underflowed: uniform among the free candidates
                     r = min(int(draws[step, ant] * free), free - 1)
-                    for s in range(cnt[a]):
-                        if not visited[ant, nbr[a, s]]:
-                            if r == 0:
-                                pick = s
-                                break
-                            r -= 1
+                    pick = _nth_free(nbr, cnt, visited, ant, a, r)
                 choice[ant] = nbr[a, pick]
                 slot[ant] = pick
             else:
-                nearest = -1
-                best_d = np.inf
-                for j in range(n):
-                    if not visited[ant, j] and d[a, j] < best_d:
-                        best_d = d[a, j]
-                        nearest = j
-                if nearest < 0:  # stuck: every remaining target is blocked from a
-                    for j in range(n):
-                        if not visited[ant, j]:
-                            nearest = j
-                            break
-                choice[ant] = nearest
+                choice[ant] = _nearest_unvisited(d, visited, ant, a, n)
                 slot[ant] = -1
         if xi > 0.0:
-            for ant in range(m):
-                if slot[ant] >= 0:
-                    new[ant] = (1.0 - xi) * tau[
-                        group_index[ant], current[ant], slot[ant]
-                    ] + xi * tau0
-            for ant in range(m):
-                s = slot[ant]
-                if s >= 0:
-                    g = group_index[ant]
-                    a = current[ant]
-                    tau[g, a, s] = new[ant]
-                    r = rev[a, s]
-                    if r >= 0:
-                        tau[g, nbr[a, s], r] = new[ant]
+            _local_update(tau, nbr, rev, group_index, current, slot, xi, tau0, new)
         for ant in range(m):
             c = choice[ant]
             orders[ant, step] = c
