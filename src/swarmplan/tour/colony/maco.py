@@ -52,7 +52,7 @@ from swarmplan.errors import InfeasibleError
 from swarmplan.tour.colony.candidate_colony import REFERENCE_MIN_N, _CandidateColony
 from swarmplan.tour.colony.dense_colony import _DenseColony
 from swarmplan.tour.colony.maco_settings import PRESETS, MacoSettings
-from swarmplan.tour.colony.pheromone import _merge, _nn_length, _update
+from swarmplan.tour.colony.pheromone import _Trails
 from swarmplan.tour.problem import TourProblem
 from swarmplan.tour.result import TourResult
 
@@ -77,8 +77,8 @@ def solve_maco(
             tour improves (for live viewers; it never feeds back).
 
     Returns:
-        The best tour, its length [m], the best-so-far history per iteration and the iteration
-        at which the final best was found.
+        The best tour, its length [m], the best-so-far history per iteration [m] and the
+        iteration at which the final best was found.
 
     Raises:
         InfeasibleError: When the problem is provably infeasible (a target without enough
@@ -88,93 +88,121 @@ def solve_maco(
     start_time = time.perf_counter()
     problem.check_feasible()
     rng = np.random.default_rng(seed)
-    n, g, m = problem.n, s.groups, s.ants
-    first = problem.first
-    if n <= 2:
-        order = np.array([first] + [k for k in range(n) if k != first])
-        length = problem.tour_length(order)
-        return TourResult(
-            "maco", order, length, np.full(s.iterations, length), 1, 0.0, seed, info=s.to_dict()
-        )
-
+    if problem.n <= 2:
+        return _trivial_result(problem, s, seed)
     colony = _colony(problem, s)
-    l_nn = _nn_length(problem)
-    tau0 = (1.0 / (n * l_nn)) if s.xi > 0 else 1.0 / l_nn
-    tau_floor = tau0 * 1e-100
-    n_tau = g if s.pheromone == "per_group" else 1
-    tau_shared = np.full(colony.shape, tau0)
-    tau_group = np.full((n_tau, *colony.shape), tau0)
-    group_of_ant = np.arange(m) // (m // g)
-    group_index = group_of_ant if n_tau > 1 else np.zeros(m, dtype=int)
-
+    trails = _Trails(problem, s, colony.shape)
+    group_of_ant = np.arange(s.ants) // (s.ants // s.groups)
+    group_index = trails.rows(group_of_ant)
     best_order = None
     best_length = np.inf
     best_iteration = 0
     history = np.empty(s.iterations)
     it = -1
     for it in range(s.iterations):
-        zeta = float(rng.random()) if s.zeta is None else s.zeta
-        beta = (1.0 - zeta) if s.beta is None else s.beta
-        if s.pheromone == "per_group":
-            tau_build = np.sqrt(tau_group * tau_shared[None])
-        else:
-            tau_build = tau_shared[None].copy()  # local updates must not touch the pool
-        orders = colony.construct(rng, tau_build, group_index, zeta, beta, tau0)
-        lengths = problem.tour_lengths(orders)
-
-        if s.local_search:
-            colony.improve(orders, lengths, g, s.local_search_ants, best_order)
-        elite_orders, elite_lengths = _group_bests(orders, lengths, group_of_ant, g)
-        if g >= 2 and s.exchange != "none":
+        orders, lengths = _ant_tours(problem, s, colony, trails, rng, group_index, best_order)
+        elite_orders, elite_lengths = _group_bests(orders, lengths, group_of_ant, s.groups)
+        if s.groups >= 2 and s.exchange != "none":
             _exchange(problem, rng, s.exchange, elite_orders, elite_lengths)
-
-        k_best = int(np.argmin(elite_lengths))
-        if elite_lengths[k_best] < best_length - 1e-12 * max(best_length, 1e-300) or (
-            best_order is None and np.isfinite(elite_lengths[k_best])
-        ):
+        k_best = _new_best(elite_lengths, best_length, best_order is None)
+        if k_best is not None:
             best_length = float(elite_lengths[k_best])
             best_order = elite_orders[k_best].copy()
             if on_improve is not None and np.isfinite(best_length):
                 on_improve(it + 1, problem.canonical(best_order), best_length)
             best_iteration = it + 1
         history[it] = best_length
-
-        if s.elite == "best_so_far" and best_order is not None:
-            dep_orders = np.repeat(best_order[None], g, axis=0)
-            dep_lengths = np.full(g, best_length)
-        else:
-            dep_orders, dep_lengths = elite_orders, elite_lengths
-        increments = colony.increments(dep_orders, dep_lengths, orders, lengths, group_of_ant)
-        merged = _merge(increments, s.merge)
-        tau_shared = _update(tau_shared, merged, s.rho, s.evaporate, tau_floor)
-        if s.pheromone == "per_group":
-            for k in range(g):
-                tau_group[k] = _update(tau_group[k], increments[k], s.rho, s.evaporate, tau_floor)
+        dep_orders, dep_lengths = _depositors(
+            s, elite_orders, elite_lengths, best_order, best_length
+        )
+        trails.update(colony.increments(dep_orders, dep_lengths, orders, lengths, group_of_ant))
         if progress is not None:
             progress(it + 1, best_length)  # type: ignore[operator]
-        if (
-            s.patience is not None
-            and best_order is not None
-            and it + 1 - best_iteration >= (s.patience)
-        ):
+        stalled = it + 1 - best_iteration  # iterations since the best improved
+        if s.patience is not None and best_order is not None and stalled >= s.patience:
             break
-    history = history[: it + 1]
-
     if best_order is None:
-        raise InfeasibleError(
-            f"no ant found a collision-free tour in {it + 1} iterations "
-            f"({len(problem.blocked)} blocked pairs); try --solver exact to prove whether one "
-            "exists"
-        )
+        raise _no_tour(problem, it + 1)
     return TourResult(
         solver="maco",
         order=problem.canonical(best_order),
         length=best_length,
-        history=history,
+        history=history[: it + 1],
         best_iteration=best_iteration,
         time_s=time.perf_counter() - start_time,
         seed=seed,
         info=s.to_dict(),
+    )
+
+
+def _trivial_result(problem: TourProblem, s: MacoSettings, seed: int | None) -> TourResult:
+    """The only tour of one or two targets, as if every iteration had found it."""
+    first = problem.first
+    order = np.array([first] + [k for k in range(problem.n) if k != first])
+    length = problem.tour_length(order)
+    return TourResult(
+        "maco", order, length, np.full(s.iterations, length), 1, 0.0, seed, info=s.to_dict()
+    )
+
+
+def _ant_tours(
+    problem: TourProblem,
+    s: MacoSettings,
+    colony: _DenseColony | _CandidateColony,
+    trails: _Trails,
+    rng: np.random.Generator,
+    group_index: np.ndarray,
+    best_order: np.ndarray | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """One iteration's tours: draw ζ (and β), build every ant's tour, improve the best ones.
+
+    Returns:
+        ``(orders, lengths)``: (m, n) tours from ``problem.first`` and their lengths (m,) [m].
+    """
+    zeta = float(rng.random()) if s.zeta is None else s.zeta
+    beta = (1.0 - zeta) if s.beta is None else s.beta
+    tau_build = trails.for_construction()
+    orders = colony.construct(rng, tau_build, group_index, zeta, beta, trails.tau0)
+    lengths = problem.tour_lengths(orders)
+    if s.local_search:
+        colony.improve(orders, lengths, s.groups, s.local_search_ants, best_order)
+    return orders, lengths
+
+
+def _new_best(elite_lengths: np.ndarray, best_length: float, none_yet: bool) -> int | None:
+    """The group whose best tour becomes the run's best, or ``None``.
+
+    It must be shorter by more than a relative 1e-12, or be the first feasible tour when the
+    run has none yet (``none_yet``); lengths in [m].
+    """
+    k_best = int(np.argmin(elite_lengths))
+    if elite_lengths[k_best] < best_length - 1e-12 * max(best_length, 1e-300) or (
+        none_yet and np.isfinite(elite_lengths[k_best])
+    ):
+        return k_best
+    return None
+
+
+def _depositors(
+    s: MacoSettings,
+    elite_orders: np.ndarray,
+    elite_lengths: np.ndarray,
+    best_order: np.ndarray | None,
+    best_length: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The tour each group deposits on (``elite``): its iteration best, or the run's best."""
+    if s.elite == "best_so_far" and best_order is not None:
+        g = len(elite_lengths)
+        return np.repeat(best_order[None], g, axis=0), np.full(g, best_length)
+    return elite_orders, elite_lengths
+
+
+def _no_tour(problem: TourProblem, iterations: int) -> InfeasibleError:
+    """The error when no ant found a collision-free tour in ``iterations`` iterations."""
+    return InfeasibleError(
+        f"no ant found a collision-free tour in {iterations} iterations "
+        f"({len(problem.blocked)} blocked pairs); try --solver exact to prove whether one "
+        "exists"
     )
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from swarmplan.tour.colony.maco_settings import MacoSettings
 from swarmplan.tour.problem import TourProblem
 from swarmplan.tour.search.local_search import nearest_neighbour
 
@@ -53,3 +54,57 @@ def _update(
     else:
         new = np.where(delta > 0, (1.0 - rho) * tau + rho * delta, tau)
     return np.maximum(new, floor)
+
+
+class _Trails:
+    """The pheromone of one run: τ0, the shared pool and, with ``per_group``, each group's own.
+
+    Attributes:
+        tau0: The initial trail τ0 (module docstring).
+        floor: The smallest trail, τ0 · 1e-100.
+        shared: The pool every group deposits into (Eq. 13), shape ``shape``.
+        group: Each group's own trail (Eq. 11), shape (g, *shape), with ``per_group``; else
+            one unused row.
+    """
+
+    def __init__(self, problem: TourProblem, s: MacoSettings, shape: tuple[int, ...]) -> None:
+        n = problem.n
+        l_nn = _nn_length(problem)
+        self.s = s
+        self.tau0 = (1.0 / (n * l_nn)) if s.xi > 0 else 1.0 / l_nn
+        self.floor = self.tau0 * 1e-100
+        self.per_group = s.pheromone == "per_group"
+        n_tau = s.groups if self.per_group else 1
+        self.shared = np.full(shape, self.tau0)
+        self.group = np.full((n_tau, *shape), self.tau0)
+
+    def rows(self, group_of_ant: np.ndarray) -> np.ndarray:
+        """The row of :meth:`for_construction` each ant builds on, (m,)."""
+        return group_of_ant if len(self.group) > 1 else np.zeros(len(group_of_ant), dtype=int)
+
+    def for_construction(self) -> np.ndarray:
+        """A working copy the ants build on (and locally update): (rows, *shape).
+
+        Per group the geometric mean √(τ_d · τ) of its own trail and the pool, else the pool.
+        """
+        if self.per_group:
+            return np.sqrt(self.group * self.shared[None])
+        return self.shared[None].copy()  # local updates must not touch the pool
+
+    def update(self, increments: np.ndarray) -> None:
+        """The global update: the pool by the merged increments, each group's own by its own.
+
+        Eq. 13 for the pool, Eq. 11 for a group's own trail (``per_group``); no trail drops
+        below :attr:`floor`.
+
+        Args:
+            increments: Δτ_Gd per group d, shape (g, *shape) [1/m].
+        """
+        s = self.s
+        merged = _merge(increments, s.merge)
+        self.shared = _update(self.shared, merged, s.rho, s.evaporate, self.floor)
+        if self.per_group:
+            for k in range(s.groups):
+                self.group[k] = _update(
+                    self.group[k], increments[k], s.rho, s.evaporate, self.floor
+                )
