@@ -174,10 +174,7 @@ def solve_lkh(
             check_feasible`), or LKH's tour uses a blocked pair in both attempts (no
             collision-free tour is likely to exist; the exact solver proves it for ≤ 18).
     """
-    if not (isinstance(runs, int) and runs >= 1):
-        raise InputError(f"runs must be an integer >= 1, got {runs!r}")
-    if not (isinstance(seed, int | np.integer) and seed >= 0):
-        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+    _check_runs_seed(runs, seed)
     start = time.perf_counter()
     module = _elkai()
     problem.check_feasible()
@@ -194,17 +191,54 @@ def solve_lkh(
             seed=int(seed), info={**info, "enumerated": True},
         )  # fmt: skip
     weights, unit = lkh_weights(problem)
+    found = _feasible_tour(module, problem, weights, runs, int(seed), max_trials, time_limit_s)
+    if found is None:
+        raise InfeasibleError(
+            f"LKH found no collision-free tour through all {n} targets in two attempts "
+            f"({len(problem.blocked)} blocked pairs): every tour it reached uses a blocked "
+            "pair, so none is likely to exist; --solver exact proves it for up to 18 targets"
+        )
+    order, length, lkh_units, attempts = found
+    return TourResult(
+        solver="lkh",
+        order=order,
+        length=length,
+        history=np.array([length]),
+        best_iteration=0,
+        time_s=time.perf_counter() - start,
+        seed=int(seed),
+        info={**info, "weight_unit_m": unit, "lkh_length": lkh_units, "attempts": attempts},
+    )
+
+
+def _check_runs_seed(runs: int, seed: int) -> None:
+    """Refuse a ``runs`` below 1 or a negative ``seed`` (:class:`InputError`)."""
+    if not (isinstance(runs, int) and runs >= 1):
+        raise InputError(f"runs must be an integer >= 1, got {runs!r}")
+    if not (isinstance(seed, int | np.integer) and seed >= 0):
+        raise InputError(f"seed must be an integer >= 0, got {seed!r}")
+
+
+def _feasible_tour(
+    module: ModuleType,
+    problem: TourProblem,
+    weights: np.ndarray,
+    runs: int,
+    seed: int,
+    max_trials: int | None,
+    time_limit_s: float | None,
+) -> tuple[np.ndarray, float, int, int] | None:
+    """LKH's tour that uses no blocked pair, in at most two attempts (seeds ``seed``, ``seed + 1``).
+
+    Returns:
+        ``(order, length, lkh_length, attempts)``: the canonical order, its length [m] from the
+        problem's own lengths, LKH's length [weight units] and the attempts taken; ``None`` when
+        both tours use a blocked pair (or misplace the open tour's dummy).
+    """
     text = _tsplib(weights)
     for attempt in range(2):
-        params = _parameters(runs, int(seed) + attempt, max_trials, time_limit_s)
-        try:
-            cycle = np.asarray(module.solve_problem(params, text), dtype=int) - 1
-        except SystemError as exc:  # LKH's error path returns without a Python exception
-            raise RuntimeError(f"LKH failed on a {len(weights)}-node problem: {exc}") from None
-        if cycle.shape != (len(weights),) or not np.array_equal(
-            np.sort(cycle), np.arange(len(weights))
-        ):
-            raise RuntimeError(f"LKH returned a tour that is not a permutation ({len(cycle)})")
+        params = _parameters(runs, seed + attempt, max_trials, time_limit_s)
+        cycle = _solve_cycle(module, params, text, len(weights))
         order = _order_from_cycle(problem, cycle)
         if order is None:
             continue
@@ -212,23 +246,23 @@ def solve_lkh(
         length = problem.tour_length(order)
         if np.isfinite(length):
             assert problem.is_tour(order)
-            lkh_units = int(weights[cycle, np.roll(cycle, -1)].sum())
-            return TourResult(
-                solver="lkh",
-                order=order,
-                length=length,
-                history=np.array([length]),
-                best_iteration=0,
-                time_s=time.perf_counter() - start,
-                seed=int(seed),
-                info={**info, "weight_unit_m": unit, "lkh_length": lkh_units,
-                      "attempts": attempt + 1},
-            )  # fmt: skip
-    raise InfeasibleError(
-        f"LKH found no collision-free tour through all {n} targets in two attempts "
-        f"({len(problem.blocked)} blocked pairs): every tour it reached uses a blocked pair, "
-        "so none is likely to exist; --solver exact proves it for up to 18 targets"
-    )
+            return order, length, int(weights[cycle, np.roll(cycle, -1)].sum()), attempt + 1
+    return None
+
+
+def _solve_cycle(module: ModuleType, params: str, text: str, nodes: int) -> np.ndarray:
+    """One LKH call: the cycle through all ``nodes`` nodes, 0-based.
+
+    Raises:
+        RuntimeError: LKH failed, or returned something that is not a permutation.
+    """
+    try:
+        cycle = np.asarray(module.solve_problem(params, text), dtype=int) - 1
+    except SystemError as exc:  # LKH's error path returns without a Python exception
+        raise RuntimeError(f"LKH failed on a {nodes}-node problem: {exc}") from None
+    if cycle.shape != (nodes,) or not np.array_equal(np.sort(cycle), np.arange(nodes)):
+        raise RuntimeError(f"LKH returned a tour that is not a permutation ({len(cycle)})")
+    return cycle
 
 
 REFERENCE_MISSING = (
