@@ -70,6 +70,18 @@ def solve_exact(problem: TourProblem) -> TourResult:
 def _held_karp(
     d: np.ndarray, first: int, others: np.ndarray, closed: bool
 ) -> tuple[np.ndarray, float]:
+    """Held–Karp over the subsets of ``others``: the shortest tour from ``first``.
+
+    Args:
+        d: Pair lengths (n, n) [m], ``inf`` when blocked.
+        first: The fixed first target.
+        others: The other targets (at most :data:`MAX_EXACT_NODES` − 1).
+        closed: Whether the tour returns to ``first``.
+
+    Returns:
+        ``(order, length)``: the order from ``first`` and its length [m]; an empty order and
+        ``inf`` when every tour uses a blocked pair.
+    """
     m = len(others)
     full = (1 << m) - 1
     sub = d[np.ix_(others, others)]

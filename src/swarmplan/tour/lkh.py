@@ -116,6 +116,7 @@ def lkh_weights(problem: TourProblem) -> tuple[np.ndarray, float]:
 
 
 def _tsplib(weights: np.ndarray) -> str:
+    """The TSPLIB text of a full integer matrix [weight units], as LKH reads it from stdin."""
     rows = "\n".join(" ".join(map(str, row)) for row in weights.tolist())
     return (
         f"TYPE : TSP\nDIMENSION : {len(weights)}\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
@@ -124,6 +125,14 @@ def _tsplib(weights: np.ndarray) -> str:
 
 
 def _parameters(runs: int, seed: int, max_trials: int | None, time_limit_s: float | None) -> str:
+    """LKH's parameter text: ``RUNS``, ``SEED`` (``seed + 1``, never 0) and the optional limits.
+
+    Args:
+        runs: LKH ``RUNS``.
+        seed: Seed >= 0 (mapped to ``seed mod (2^32 − 1) + 1``: LKH's 0 means the clock).
+        max_trials: LKH ``MAX_TRIALS`` per run, or ``None`` for LKH's default.
+        time_limit_s: LKH ``TOTAL_TIME_LIMIT`` [s], or ``None``.
+    """
     lines = [f"RUNS = {runs}", f"SEED = {seed % (2**32 - 1) + 1}", "PROBLEM_FILE = :stdin:"]
     if max_trials is not None:
         lines.append(f"MAX_TRIALS = {max_trials}")

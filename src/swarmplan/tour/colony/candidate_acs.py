@@ -18,6 +18,10 @@ local update), restricted the way ACS implementations restrict them (Dorigo & Ga
 Random numbers come from the caller's numpy generator (one (n, m) array of roulette draws and
 one of greedy draws per iteration, as in the numpy path), so runs are reproducible from the
 seed on any machine.
+
+The kernel (:func:`_construct_kernel`) steps the ants; its parts (an ant's candidate weights,
+the roulette wheel, the uniform and the nearest-target fallbacks, the local update) are
+compiled helpers inlined into it (``inline="always"``, as fast as one function).
 """
 
 from __future__ import annotations

@@ -39,6 +39,12 @@ class _CandidateColony:
         self._eta_beta = None
 
     def construct(self, rng, tau, group_index, zeta, beta, tau0) -> np.ndarray:
+        """Every ant's tour (m, n) from ``first`` on the slot trail ``tau`` (rows, n, k).
+
+        Draws the iteration's (n, m) roulette (and greedy) numbers from ``rng`` and builds with
+        the compiled construction; η^β is recomputed only when ``beta`` changes. ``tau`` is
+        locally updated (ξ towards ``tau0``).
+        """
         from swarmplan.tour.colony.candidate_acs import construct
 
         n, m = self.problem.n, len(group_index)
@@ -52,6 +58,11 @@ class _CandidateColony:
         )  # fmt: skip
 
     def improve(self, orders, lengths, g: int, k: int, best) -> None:
+        """Neighbour-list search of each of the ``g`` groups' ``k`` shortest tours, in place.
+
+        ``lengths`` [m] are updated with the tours; from :data:`REFERENCE_MIN_N` targets on,
+        ``best`` (the run's best tour so far, or ``None``) decides where each search starts.
+        """
         from swarmplan.tour.search.neighbour_search import neighbour_two_opt
 
         per = len(lengths) // g

@@ -47,15 +47,29 @@ class _DenseColony:
         self.search = search_matrix(problem) if s.local_search else None
 
     def construct(self, rng, tau, group_index, zeta, beta, tau0) -> np.ndarray:
+        """Every ant's tour (m, n) from ``first`` on the trail ``tau`` (rows, n, n), Eq. 7–10.
+
+        ``group_index`` is each ant's row of ``tau``, ``zeta`` and ``beta`` the exponents ζ, β
+        and ``tau0`` the trail the local update pulls towards; ``tau`` is locally updated.
+        """
         p = self.problem
         return _construct(
             rng, tau, self.log_eta, self.finite, p.first, group_index, zeta, beta, self.s, tau0
         )
 
     def improve(self, orders, lengths, g: int, k: int, best) -> None:
+        """2-opt + Or-opt on each of the ``g`` groups' ``k`` shortest tours, in place.
+
+        ``lengths`` [m] are updated with the tours; ``best`` (the run's best tour) is unused.
+        """
         _improve(self.problem, orders, lengths, None, g, k, self.search)
 
     def increments(self, dep_orders, dep_lengths, orders, lengths, group_of_ant) -> np.ndarray:
+        """Δτ_Gd (Eq. 14), shape (g, n, n) [1/m], from the groups' depositing tours (g, n).
+
+        ``dep_lengths`` [m] are their lengths; ``orders``, ``lengths`` and ``group_of_ant`` are
+        the iteration's ants (for ``deposit = "ants"``).
+        """
         return _increments(
             self.problem, dep_orders, dep_lengths, orders, lengths, group_of_ant, self.s
         )

@@ -216,6 +216,10 @@ def _colony(problem: TourProblem, s: MacoSettings) -> _DenseColony | _CandidateC
 def _group_bests(
     orders: np.ndarray, lengths: np.ndarray, group_of_ant: np.ndarray, g: int
 ) -> tuple[np.ndarray, np.ndarray]:
+    """Each group's iteration-best tour (Eq. 12): copies of its (g, n) orders and (g,) lengths [m].
+
+    The ants of a group are consecutive (``group_of_ant``), |T_ant| / g of them.
+    """
     per = len(lengths) // g
     grouped = lengths.reshape(g, per)
     idx = np.argmin(grouped, axis=1) + np.arange(g) * per
@@ -229,6 +233,17 @@ def _exchange(
     elite_orders: np.ndarray,
     elite_lengths: np.ndarray,
 ) -> None:
+    """The random exchange between the groups' best tours (``exchange``), in place.
+
+    Args:
+        problem: The tour problem.
+        rng: The run's generator.
+        mode: ``"swap"``: in each group's tour two random targets other than the first trade
+            places, kept when not longer; ``"adopt"``: each group takes a random other group's
+            tour when that one is shorter.
+        elite_orders: The groups' best tours (g, n); changed in place.
+        elite_lengths: Their lengths (g,) [m]; changed in place.
+    """
     g, n = elite_orders.shape
     if mode == "swap":
         if n < 3:

@@ -19,6 +19,7 @@ from swarmplan.tour.search.local_search import nearest_neighbour
 
 
 def _nn_length(problem: TourProblem) -> float:
+    """L_nn of τ0 [m]: the nearest-neighbour tour's length, or n · the mean unblocked pair."""
     length = problem.tour_length(nearest_neighbour(problem))
     if np.isfinite(length):
         return length
@@ -34,6 +35,13 @@ def _edges(orders: np.ndarray, closed: bool) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _merge(increments: np.ndarray, mode: str) -> np.ndarray:
+    """Eq. 13's merge of the groups' increments Δτ_Gd (g, …) [1/m] into one (…).
+
+    Args:
+        increments: One increment per group, stacked on the first axis.
+        mode: ``"geometric"`` (Π_d Δτ_Gd^(1/g), 0 wherever any group's is 0) or
+            ``"arithmetic"`` (the mean).
+    """
     if len(increments) == 1:
         return increments[0]
     if mode == "arithmetic":
@@ -49,6 +57,18 @@ def _merge(increments: np.ndarray, mode: str) -> np.ndarray:
 def _update(
     tau: np.ndarray, delta: np.ndarray, rho: float, evaporate: str, floor: float
 ) -> np.ndarray:
+    """The global update τ ← (1 − ρ) τ + ρ Δτ (Eq. 11, 13), never below ``floor``.
+
+    Args:
+        tau: The trail.
+        delta: The increment Δτ [1/m], same shape.
+        rho: Evaporation rate ρ in (0, 1].
+        evaporate: ``"all"`` edges, or only the ``"deposited"`` ones (Δτ > 0).
+        floor: The smallest trail (τ0 · 1e-100).
+
+    Returns:
+        The new trail (a new array).
+    """
     if evaporate == "all":
         new = (1.0 - rho) * tau + rho * delta
     else:

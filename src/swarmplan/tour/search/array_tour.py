@@ -24,6 +24,7 @@ from numba import njit
 
 @njit(cache=True, inline="always")
 def _dist(d, i, j, n, big):
+    """The search's length of (i, j) [m]: 0 to the dummy (index >= n), at most ``big``."""
     if i >= n or j >= n:
         return 0.0
     x = d[i, j]
@@ -32,16 +33,19 @@ def _dist(d, i, j, n, big):
 
 @njit(cache=True, inline="always")
 def _fixed(x, y, fa, fb):
+    """Whether (x, y) is the fixed edge (fa, fb) that no move may remove (open tours)."""
     return (x == fa and y == fb) or (x == fb and y == fa)
 
 
 @njit(cache=True, inline="always")
 def _succ(tour, pos, c, size):
+    """The target after ``c`` on the cyclic tour."""
     return tour[(pos[c] + 1) % size]
 
 
 @njit(cache=True, inline="always")
 def _pred(tour, pos, c, size):
+    """The target before ``c`` on the cyclic tour."""
     return tour[(pos[c] - 1 + size) % size]
 
 
@@ -96,6 +100,7 @@ def _undo(tour, pos, size, log, nlog, keep):
 
 @njit(cache=True, inline="always")
 def _step(tour, pos, c, size, forward):
+    """The neighbour of ``c`` after it (``forward``) or before it."""
     return _succ(tour, pos, c, size) if forward else _pred(tour, pos, c, size)
 
 

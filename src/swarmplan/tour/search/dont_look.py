@@ -10,6 +10,12 @@ tried and undone unless it ends with a gain. After an applied move the end point
 changed edge and ``t1`` are queued again; a target whose moves all fail leaves the queue. The
 entry point and the design (neighbour lists, the open tour's dummy, blocked pairs at ``big``)
 are in :mod:`swarmplan.tour.search.neighbour_search`.
+
+The loop is :func:`_improve_tour`; each kind of move has its own search (:func:`_best_two_opt`,
+:func:`_best_or_opt`, :func:`_best_three_opt`, :func:`_lk_chain`), which writes the best move so
+far into one int64 array (``_MOVE_SIZE``) that :func:`_apply_move` applies. The helpers are
+inlined into the loop (``inline="always"``): called as separate compiled functions they made
+the search up to 16 % slower (1000 targets).
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ from swarmplan.tour.search.three_opt import _best3, _make3
 
 @njit(cache=True)
 def _push(queue, queued, head, count, c, n, size):
+    """Queue target ``c`` unless it is queued already or the dummy; returns the new count."""
     if c < n and not queued[c]:
         queue[(head + count) % size] = c
         queued[c] = True
@@ -298,6 +305,25 @@ def _improve_tour(
 def _improve_tours(
     d, tours, nbr, cnt, lens, n, fa, fb, big, eps, max_moves, three_opt, depth, look, out
 ):
+    """:func:`_improve_tour` on each row of ``tours`` (m, size) with its ``look`` and ``out`` rows.
+
+    Args:
+        d: The problem's lengths (n, n) [m], ``inf`` when blocked.
+        tours: Cyclic tours, int64 (m, size), size n or n + 1 (the dummy); improved in place.
+        nbr: Candidate lists (n, k), int64.
+        cnt: Valid entries of each list (n,).
+        lens: The candidates' pair lengths (n, k) [m].
+        n: Number of targets (index n is the open tour's dummy).
+        fa: One end of the fixed edge (−1: none).
+        fb: Its other end.
+        big: The search's length of a blocked pair [m].
+        eps: The smallest gain a move must exceed [m].
+        max_moves: Cap on the moves per tour.
+        three_opt: Also try sequential 3-opt moves.
+        depth: Longest Lin–Kernighan chain of 3-opt moves (<= 1: none).
+        look: (m, n) booleans: the targets queued at first.
+        out: (m, 2) floats: receives each tour's moves and summed gain [m].
+    """
     for t in range(tours.shape[0]):
         _improve_tour(
             d, tours[t], nbr, cnt, lens, n, fa, fb, big, eps, max_moves, three_opt, depth,

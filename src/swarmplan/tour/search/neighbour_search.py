@@ -48,6 +48,7 @@ def changed_targets(orders: np.ndarray, reference: np.ndarray, closed: bool) -> 
     orders = np.atleast_2d(orders)
 
     def neighbours(o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Per target, the smaller and the larger index of its two tour neighbours (−1: none)."""
         nxt = np.roll(o, -1, axis=-1)
         prv = np.roll(o, 1, axis=-1)
         if not closed:  # the ends' missing neighbour: -1

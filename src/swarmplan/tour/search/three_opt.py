@@ -53,6 +53,7 @@ def _make3(tour, pos, size, case, t1, t2, t3, t4, t5, t6, log, nlog):
 
 @njit(cache=True, inline="always")
 def _is_tabu(x, y, tabu, ntabu):
+    """Whether (x, y), either way round, is among the first ``ntabu`` edges of ``tabu``."""
     for k in range(ntabu):
         if (tabu[k, 0] == x and tabu[k, 1] == y) or (tabu[k, 0] == y and tabu[k, 1] == x):
             return True
