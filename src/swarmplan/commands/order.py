@@ -27,8 +27,8 @@ from swarmplan.tour import (
     reference_length,
     solve_exact,
 )
+from swarmplan.tour.colony.maco import PRESETS
 from swarmplan.tour.lkh import REFERENCE_MISSING
-from swarmplan.tour.maco import PRESETS
 
 COUNT_OPTIONS = ("groups", "ants", "iterations")
 """The size options of ``order``, checked in this order."""

@@ -46,7 +46,7 @@ from swarmplan.study import (
     summarise,
 )
 from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, TourProblem, solve_exact
-from swarmplan.tour.maco import PRESETS
+from swarmplan.tour.colony.maco import PRESETS
 
 RUNS_FILE = "runs.jsonl"
 CONFIG_FILE = "study.json"
