@@ -88,3 +88,13 @@ def test_the_readme_example_runs(tmp_path):
     assert done.returncode == 0, done.stderr[-3000:]
     assert "True" in done.stdout  # the plan is complete
     assert (tmp_path / "out" / "ur5_table" / "plan.json").is_file()
+
+
+def test_python_dash_m_runs_the_command_line():
+    import subprocess
+    import sys
+
+    done = subprocess.run(
+        [sys.executable, "-m", "swarmplan", "--version"], capture_output=True, text=True, timeout=60
+    )
+    assert done.returncode == 0 and done.stdout.strip().endswith(swarmplan.__version__)
