@@ -32,13 +32,24 @@ class Run:
         return f"{head}; {self.report.summary()}"
 
 
-def plan_and_check(scene: Path, out: Path, *extra: str, seed: int | str = "") -> Run:
+def plan_only(scene: Path, out: Path, *extra: str, seed: int | str = "") -> Run:
+    """`swarmplan plan` in process (stdout and stderr captured); no check yet."""
     stderr = io.StringIO()
     t0 = time.perf_counter()
     with contextlib.redirect_stderr(stderr), contextlib.redirect_stdout(io.StringIO()):
         code = main(["plan", str(scene), "--out", str(out), *extra])
     seconds = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    report = check_plan(out / "plan.json") if code == 0 else None
-    check_seconds = time.perf_counter() - t0
-    return Run(seed, scene, out, code, stderr.getvalue(), seconds, report, check_seconds)
+    return Run(seed, scene, out, code, stderr.getvalue(), seconds, None)
+
+
+def checked(run: Run) -> Run:
+    """The run with the independent check of its plan.json, if it exited 0 (done once)."""
+    if run.code == 0 and run.report is None:
+        t0 = time.perf_counter()
+        run.report = check_plan(run.out / "plan.json")
+        run.check_seconds = time.perf_counter() - t0
+    return run
+
+
+def plan_and_check(scene: Path, out: Path, *extra: str, seed: int | str = "") -> Run:
+    return checked(plan_only(scene, out, *extra, seed=seed))

@@ -25,24 +25,25 @@ from tests.helpers import SCENES
 from tests.independent.check_trajectory import check_trajectory, read_limits
 from tests.paper_data import PAPER_TOUR_LENGTH_MM
 
+# the session's repo_plan, shared with test_random_scenes: one worker (pytest-xdist, loadgroup)
+pytestmark = pytest.mark.xdist_group("repo_plans")
+
 LINK_RADIUS_MM = 10.0
 
 
-def _run(tmp_path_factory, name, *extra):
-    out = tmp_path_factory.mktemp(name)
-    extra = [str(out / e[len("OUT/") :]) if e.startswith("OUT/") else e for e in extra]
-    code = main(["plan", str(SCENES / f"{name}.toml"), "--out", str(out), *extra])
-    return code, json.loads((out / "plan.json").read_text()), out
+def _run(repo_plan, key):
+    run = repo_plan(key)  # planned once per session (tests/integration/conftest.py)
+    return run.code, json.loads((run.out / "plan.json").read_text()), run.out
 
 
 @pytest.fixture(scope="module")
-def paper_5mm(tmp_path_factory):
-    return _run(tmp_path_factory, "paper")
+def paper_5mm(repo_plan):
+    return _run(repo_plan, "paper_5mm")
 
 
 @pytest.fixture(scope="module")
-def paper_1mm(tmp_path_factory):
-    return _run(tmp_path_factory, "paper", "--link-margin", "1", "--html", "OUT/plan.html")
+def paper_1mm(repo_plan):
+    return _run(repo_plan, "paper_1mm")
 
 
 def _check_targets_reached(plan, robot: Robot, scale: float):
@@ -149,8 +150,8 @@ def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
 
 
 @pytest.mark.parametrize("name", ["ur5_cell", "panda_shelf"])
-def test_stock_arm_scenes_plan_end_to_end(name, tmp_path_factory):
-    code, plan, out = _run(tmp_path_factory, name)
+def test_stock_arm_scenes_plan_end_to_end(name, repo_plan):
+    code, plan, out = _run(repo_plan, name)
     scene = load_scene(SCENES / f"{name}.toml")
     assert code == 0 and plan["ok"], plan["problems"]
     assert all(m["clear"] for m in plan["motions"]) and plan["method"] == "sets"

@@ -85,7 +85,10 @@ def test_clutter_blocks_many_end_effector_segments(name, capsys):
 # ---- the plans (slow: each plans and is checked independently, about a minute) ---------------
 
 
-@pytest.fixture(scope="module", params=list(CLUTTER))
+@pytest.fixture(
+    scope="module",
+    params=[pytest.param(n, marks=pytest.mark.xdist_group(n)) for n in CLUTTER],
+)  # one worker plans each scene (pytest-xdist, --dist loadgroup)
 def planned(request, tmp_path_factory):
     name = request.param
     out = tmp_path_factory.mktemp(name)

@@ -18,7 +18,10 @@ from tests.helpers import SCENES
 from tests.independent.check_plan import check_plan
 
 
-@pytest.fixture(scope="module", params=["pillars24", "forest30"])
+@pytest.fixture(
+    scope="module",
+    params=[pytest.param(n, marks=pytest.mark.xdist_group(n)) for n in ("pillars24", "forest30")],
+)  # one worker plans each scene (pytest-xdist, --dist loadgroup)
 def planned(request, tmp_path_factory):
     out = tmp_path_factory.mktemp(request.param)
     code = main(["plan", str(SCENES / f"{request.param}.toml"), "--out", str(out)])

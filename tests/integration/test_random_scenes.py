@@ -21,10 +21,12 @@ from pathlib import Path
 
 import pytest
 
-from tests.helpers import SCENES
 from tests.independent.check_trajectory import check_trajectory
 from tests.independent.random_scenes import generate_scene
-from tests.integration.checked_plans import Run, plan_and_check
+from tests.integration.checked_plans import Run, checked, plan_and_check
+
+# every test here shares the session's runner: one worker plans the 20 scenes (pytest-xdist)
+pytestmark = pytest.mark.xdist_group("random_scenes")
 
 SEEDS = range(20)
 # The planner of 2026-12-15 (39f2478) on these seeds: exit 0 while line motions leave their
@@ -163,12 +165,12 @@ def test_regression_random_scene_false_claim(runner, seed):
     assert run.code != 0 or run.report.ok, run.line()
 
 
-@pytest.mark.parametrize(
-    "name,extra",
-    [("paper", ["--link-margin", "1"]), ("ur5_cell", []), ("panda_shelf", [])],
-)
-def test_repo_scene_plans_pass_the_independent_check(name, extra, tmp_path):
-    run = plan_and_check(SCENES / f"{name}.toml", tmp_path / name, *extra, seed=name)
+@pytest.mark.xdist_group("repo_plans")  # the plans of test_plan, on its worker
+@pytest.mark.parametrize("key", ["paper_1mm", "ur5_cell", "panda_shelf"])
+def test_repo_scene_plans_pass_the_independent_check(key, repo_plan):
+    """The plans test_plan checks too (shared through the session's ``repo_plan``); paper_1mm
+    is the paper scene at --link-margin 1 (with --html, which only adds a file)."""
+    run = checked(repo_plan(key))
     assert run.code in (0, 1), run.line()
     if run.code == 0:
         assert run.report.ok, run.line()
