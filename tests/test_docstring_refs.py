@@ -35,17 +35,7 @@ ROLE = re.compile(r":(?:mod|func|class|meth|data|attr|exc):`([^`]*)`")
 PATH = re.compile(r"(?<![\w/.<>-])((?:\.\./)*(?:[\w.<>-]+/)+[\w.<>-]+\.(?:py|toml|md))(?![\w/])")
 """A relative path with at least one folder, to a Python, TOML or Markdown file."""
 
-KNOWN_BAD: frozenset[tuple[str, str]] = frozenset(
-    {
-        # wrapped over two lines
-        ("swarmplan/planner/configurations/sets.py", "swarmplan.ik.refine."),
-        ("swarmplan/planner/single.py", "swarmplan.planner.ordering."),
-        ("swarmplan/planner/timing/trajectory.py", "swarmplan.planner.timing.methods."),
-        ("swarmplan/planner/timing/trajectory.py", "swarmplan.collision."),
-        # rrt_connect moved to swarmplan.planner.motions.rrt_connect
-        ("swarmplan/planner/motions/free_motion.py", "swarmplan.planner.rrt_connect.rrt_connect"),
-    }
-)
+KNOWN_BAD: frozenset[tuple[str, str]] = frozenset()
 """``(file relative to src/, reference or path)`` broken today under ``swarmplan/planner/``."""
 
 

@@ -1,7 +1,7 @@
 """Progress of long commands on stderr: a bar per stage on a terminal, plain lines in a log.
 
 :class:`StageProgress` consumes the planner's callback ``progress(stage, info)``
-(:data:`swarmplan.planner.result.Progress`) and the commands' own loops through the same events:
+(:data:`swarmplan.planner.stages.Progress`) and the commands' own loops through the same events:
 
 * ``{"event": "start"}`` — a stage begins;
 * ``{"event": "step", "done": k, "total": n}`` — ``k`` of ``n`` steps of the stage are done;

@@ -3,13 +3,13 @@
 One least-movement IK configuration per target, solved in tour order
 (:mod:`~swarmplan.planner.configurations.chain`), the end effector tracked along each straight
 segment between them (:func:`~swarmplan.planner.motions.assemble.track`), every motion checked
-as a line. An edge whose tracked line is not clear although both its configurations are is blocked
-and the
-targets are ordered again (``[plan] repair_tour``, :func:`~swarmplan.planner.ordering.
-screen_edges`). It judges an edge between one fixed pair of configurations, so it blocks edges
-other configurations could take: the ``sets`` method is the default; this one is the baseline
-``scripts/bench_plan.py`` measures against, and what a plan falls back to when some target has no
-clear configuration at all (its report then names the target and how close it comes).
+as a line. An edge whose tracked line is not clear although both its configurations are is
+blocked and the targets are ordered again (``[plan] repair_tour``,
+:func:`~swarmplan.planner.ordering.screen_edges`). It judges an edge between one fixed pair of
+configurations, so it blocks edges other configurations could take: the ``sets`` method is the
+default; this one is the baseline ``scripts/bench_plan.py`` measures against, and what a plan
+falls back to when some target has no clear configuration at all (its report then names the
+target and how close it comes).
 """
 
 from __future__ import annotations

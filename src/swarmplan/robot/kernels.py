@@ -5,7 +5,7 @@ tracking calls it thousands of times on small ones, where numpy's per-call overh
 This kernel evaluates the same chain (:class:`~swarmplan.robot.chain.ChainArrays`, the same
 steps in the same order) one configuration at a time, compiled; the lane tracking
 (:mod:`swarmplan.planner.motions.tracking`) calls it from its own compiled loop. A test
-(``tests/test_kinematics.py``) compares it with Pinocchio's FK.
+(``tests/robot/test_kinematics.py``) compares it with Pinocchio's FK.
 """
 
 from __future__ import annotations

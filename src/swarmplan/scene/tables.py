@@ -7,9 +7,9 @@ the very code that reads files. Nothing here checks a value; it only changes its
 arrays to lists, radians to degrees, SI settings to the scene's unit), so a bad value reaches
 the loader's checks and is reported there, naming its field.
 
-Settings sections may be given as a settings object (:class:`~swarmplan.scene.task_sections.
-CollisionSettings`, …: SI units, as a loaded scene holds them) or as a mapping of the file's
-keys (the scene's unit and degrees, as in the file).
+Settings sections may be given as a settings object
+(:class:`~swarmplan.scene.task_sections.CollisionSettings`, …: SI units, as a loaded scene holds
+them) or as a mapping of the file's keys (the scene's unit and degrees, as in the file).
 """
 
 from __future__ import annotations

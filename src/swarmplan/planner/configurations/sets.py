@@ -10,9 +10,9 @@ follows (decisions; the sizes are ``[plan]`` settings):
    the anchor, so random anchors reach the arm's other branches (base turned to the target's
    azimuth or its opposite, elbow up or down, the wrist's two solutions).
 2. **Self-motion sampling**: each QPSO solution perturbed at random (σ = 0.4 rad per joint) and
-   projected back onto the target (batched Levenberg–Marquardt, :func:`~swarmplan.ik.refine.
-   project_batch`), plus ``set_samples`` uniform random configurations projected the same way:
-   points spread over the whole solution manifold.
+   projected back onto the target (batched Levenberg–Marquardt,
+   :func:`~swarmplan.ik.refine.project_batch`), plus ``set_samples`` uniform random
+   configurations projected the same way: points spread over the whole solution manifold.
 3. Every candidate that reaches the target within the ``[ik]`` tolerance is checked with the
    whole arm (``link_margin``; self-collision); the clear ones are **de-duplicated and spread**
    by farthest-point sampling in joint space (largest joint difference, at least

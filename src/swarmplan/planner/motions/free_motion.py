@@ -32,7 +32,7 @@ Decisions (OMPL 2.0.1, nanobind bindings; see NOTES.md for the evidence):
   ``None``. The final polyline must pass ``motion_valid`` as
   a whole (if the simplified one does not, the unsimplified one is tried, else ``None``).
 * **Quiet, threads.** The OMPL solve itself, silent and serialised, is
-  :func:`~swarmplan.planner.rrt_connect.rrt_connect`.
+  :func:`~swarmplan.planner.motions.rrt_connect.rrt_connect`.
 """
 
 from __future__ import annotations
