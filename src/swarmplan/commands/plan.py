@@ -96,9 +96,12 @@ def run(args: argparse.Namespace) -> int:
     """Plan, write, report, show.
 
     Returns:
-        0 when the plan is complete. Bad options raise :class:`InputError` (exit 2); a start
-        that is not clear, or a plan that is not complete, :class:`InfeasibleError` (exit 1)
-        once the outputs are written.
+        0 (the exit status): every target reached, every motion clear.
+
+    Raises:
+        InputError: Bad options or an output folder that cannot be written (exit 2).
+        InfeasibleError: A start that is not clear (before the work), or a plan that is not
+            complete (after its outputs are written; exit 1).
     """
     from swarmplan.planner import plan as make_plan
     from swarmplan.planner import write_plan

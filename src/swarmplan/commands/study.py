@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import json
 import stat
-import sys
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
@@ -22,6 +21,7 @@ from typing import Any
 from swarmplan.commands.common import (
     check_order_sizes,
     json_text,
+    print_json,
     require_positive_counts,
     seed_arg,
     size_arg,
@@ -176,9 +176,11 @@ def run(args: argparse.Namespace) -> int:
     """Run (or resume) the study and write its summary and figures.
 
     Returns:
-        0. Bad options, or an ``--out`` that holds a study with other settings, raise
-        :class:`InputError` (exit 2); Ctrl-C raises :class:`Interrupted` once the finished runs
-        are safe in ``runs.jsonl``.
+        0 (the exit status).
+
+    Raises:
+        InputError: Bad options, or an ``--out`` holding a study with other settings (exit 2).
+        Interrupted: Ctrl-C, once the finished runs are safe in ``runs.jsonl`` (exit 130).
     """
     groups = _parse_groups(args.groups)
     require_positive_counts(args, ("iterations", "ants"))
@@ -210,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
     )
     _write_results(out, scene, problem, records, optimal, summary)
     if args.json:
-        sys.stdout.write(json_text(summary))
+        print_json(summary)
         return 0
     _print_summary(summary)
     print(f"{len(pending)} runs in {elapsed:.1f} s; results in {out}")
