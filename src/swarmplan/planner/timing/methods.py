@@ -65,7 +65,8 @@ solver_wrapper="seidel")`` (the only solver installed) and ``compute_parameteriz
   slower than 3000, at 1/10 and 1/20 of the compute), arcs in steps of at most 0.1 rad.
 * TOPP-RA enforces the limits at gridpoints only; the result is checked at 15 points inside
   every grid interval against the unscaled limits and failing intervals are refined
-  (1.7 TOPP-RA runs per ``"auto"`` call over both candidates, measured on 20 motions).
+  (2.2 TOPP-RA runs per ``"auto"`` call over both candidates, measured on 20 motions; the
+  spline is timed before its deviation is compared with the budget, as the planner does).
 * The result is evaluated as ``q(t) = p(s(t))`` with constant ``s̈`` per grid interval
   (:class:`~swarmplan.planner.timing.law.PathTiming`), so the timed path is the geometric path.
 
