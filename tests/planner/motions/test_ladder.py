@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass, replace
+from types import SimpleNamespace
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.planner.motions.ladder import Ladder, LadderSettings
 from swarmplan.planner.world import World
 
@@ -87,6 +87,32 @@ def cell(paper_scene) -> Cell:
     return Cell(world, starts, ends, p_a, p_b)
 
 
+class Checker:
+    """The world's checker with its two checks a ladder uses replaceable (``calls`` records the
+    polylines the ladder asks about)."""
+
+    def __init__(self, world: World, nodes_clear=None, path_clear=None, calls=None):
+        self._base = world.checker
+        self._nodes = nodes_clear
+        self._path = path_clear
+        self._calls = calls
+
+    def __getattr__(self, name):
+        return getattr(self._base, name)
+
+    def check_batch(self, Q, distances=True):
+        if self._nodes is not None:
+            return SimpleNamespace(clear=self._nodes(Q))
+        return self._base.check_batch(Q, distances)
+
+    def motion_is_clear(self, W):
+        if self._calls is not None:
+            self._calls.append(np.array(W))
+        if self._path is not None:
+            return self._path(W)
+        return self._base.motion_is_clear(W)
+
+
 def checks(world: World, calls: list | None = None):
     """The whole-arm checks the planner gives a ladder (``calls`` records the polylines)."""
 
@@ -94,26 +120,22 @@ def checks(world: World, calls: list | None = None):
         return world.checker.check_batch(Q, False).clear
 
     def path_clear(W):
-        if calls is not None:
-            calls.append(np.array(W))
         clear, segment = world.checker.motion_is_clear(W)
-        return clear, segment, world.link_margin
+        return clear, segment
 
-    return nodes_clear, path_clear
+    return nodes_clear, path_clear, calls
 
 
-def ladder(cell: Cell, nodes_clear, path_clear, starts=None, ends=None, p_b=None) -> Ladder:
+def ladder(
+    cell: Cell, nodes_clear, path_clear, calls=None, starts=None, ends=None, p_b=None
+) -> Ladder:
     """The cell's ladder (or with other starts, ends or end point) on the given checks."""
-    robot = cell.world.robot
     return Ladder(
-        robot,
+        Checker(cell.world, nodes_clear, path_clear, calls),
         cell.starts if starts is None else starts,
         cell.ends if ends is None else ends,
         cell.p_a,
         cell.p_b if p_b is None else p_b,
-        nodes_clear,
-        path_clear,
-        ee_lever_arms(robot),
         SETTINGS,
     )
 
@@ -196,10 +218,10 @@ def test_a_zero_length_ladder_holds_the_end_effector_at_the_point(cell):
 
 
 def test_nothing_is_joined_without_both_checks(cell):
-    nodes_clear, path_clear = checks(cell.world)
+    nodes_clear, path_clear, _ = checks(cell.world)
     no_nodes = ladder(cell, lambda Q: np.zeros(len(Q), bool), path_clear)
     assert no_nodes.motion(0, 0) is None and no_nodes.best() is None
-    no_path = ladder(cell, nodes_clear, lambda W: (False, 0, 0.0))
+    no_path = ladder(cell, nodes_clear, lambda W: (False, 0))
     assert no_path.motion(0, 0) is None and no_path.best() is None
 
 
@@ -207,6 +229,6 @@ def test_an_end_configuration_off_the_segment_is_never_reached(cell):
     elsewhere = cell.ends[:1] + np.deg2rad([0.0, 0.0, 0.0, 0.0, 10.0])  # the wrist turned by 10°
     tool = pinocchio_fk(cell.world.robot, elsewhere)[0]
     assert np.linalg.norm(tool - cell.p_b) > 5 * SETTINGS.tolerance
-    off = ladder(cell, *checks(cell.world), cell.starts[:1], elsewhere)
+    off = ladder(cell, *checks(cell.world), starts=cell.starts[:1], ends=elsewhere)
     assert off.cost_bounds()[0, 0] == np.inf
     assert off.motion(0, 0) is None
