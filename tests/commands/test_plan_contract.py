@@ -7,6 +7,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 from tests.helpers import SCENES
 
 
@@ -20,6 +22,7 @@ def _without_timings(plan: dict) -> dict:
     return {k: v for k, v in plan.items() if k != "timings_s"}
 
 
+@pytest.mark.slow  # two subprocess plans of the paper scene
 def test_plan_json_is_alone_on_stdout_and_the_same_for_the_same_seed(tmp_path):
     first, again = _plan(tmp_path, "a", 4), _plan(tmp_path, "b", 4)
     for run in (first, again):

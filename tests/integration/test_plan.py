@@ -88,6 +88,7 @@ def _clearance_bound_mm(target_mm, center_mm, radius_mm):
     return abs(np.asarray(center_mm) @ normal) - radius_mm - LINK_RADIUS_MM
 
 
+@pytest.mark.slow
 def test_paper_plan_at_5mm_is_impossible_and_says_which_target(paper_5mm, capsys):
     code, plan, out = paper_5mm
     assert code == 1 and plan["ok"] is False
@@ -97,6 +98,7 @@ def test_paper_plan_at_5mm_is_impossible_and_says_which_target(paper_5mm, capsys
         assert (out / name).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
     _, plan, _ = paper_5mm
     by_index = {t["index"]: t for t in plan["targets"]}
@@ -109,6 +111,7 @@ def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
         assert by_index[index]["clearance"] >= bound - 0.01  # and the planner reaches it
 
 
+@pytest.mark.slow
 def test_plan_html_page_holds_the_scene_and_animation(paper_1mm):
     _, _, out = paper_1mm
     page = (out / "plan.html").read_text()
@@ -122,6 +125,7 @@ TODAY_MOVEMENT_DEG = 1140.0
 """Its joint movement (Σ|Δθ| from the start through every target)."""
 
 
+@pytest.mark.slow
 def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
     code, plan, _ = paper_1mm
     scene = load_scene(SCENES / "paper.toml")
@@ -149,6 +153,7 @@ def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
     assert selection["movement_deg"] <= selection["greedy_movement_deg"] + 1e-6
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ur5_cell", "panda_shelf"])
 def test_stock_arm_scenes_plan_end_to_end(name, repo_plan):
     code, plan, out = _run(repo_plan, name)
@@ -190,6 +195,7 @@ def _waypoint_trapezoids_s(plan: dict, out) -> float:
     return total
 
 
+@pytest.mark.slow
 def test_paper_trajectory_keeps_the_limits_the_tolerance_and_the_margin(paper_1mm):
     code, plan, out = paper_1mm
     assert code == 0
@@ -224,6 +230,7 @@ def test_paper_trajectory_keeps_the_limits_the_tolerance_and_the_margin(paper_1m
     assert (out / "trajectory.png").stat().st_size > 20_000
 
 
+@pytest.mark.slow
 def test_trajectory_check_catches_a_corrupted_file(paper_1mm, tmp_path):
     out = paper_1mm[2]
     for name in ("plan.json", "trajectory.csv"):

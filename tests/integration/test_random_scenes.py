@@ -165,6 +165,7 @@ def test_regression_random_scene_false_claim(runner, seed):
     assert run.code != 0 or run.report.ok, run.line()
 
 
+@pytest.mark.slow
 @pytest.mark.xdist_group("repo_plans")  # the plans of test_plan, on its worker
 @pytest.mark.parametrize("key", ["paper_1mm", "ur5_cell", "panda_shelf"])
 def test_repo_scene_plans_pass_the_independent_check(key, repo_plan):
