@@ -213,6 +213,7 @@ def geometry_points(robot, Q):
     return out
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("link_margin", [0.0, 0.005])
 def test_samples_keep_every_point_within_step(robot, link_margin):
     rng = np.random.default_rng(int(link_margin * 1e4))
@@ -294,6 +295,7 @@ def test_paper_motion_through_table2(paper_scene):
     assert not m.clear and m.first_collision.obstacle in ("cylinder A", "cylinder B")
 
 
+@pytest.mark.slow
 def test_coarse_to_fine_check_is_sound_and_complete(robot):
     """``motion_is_clear`` (inflated booleans, coarse to fine) on seeded random motions through
     clutter: whatever it proves clear keeps the margin at 10x denser samples (exact distances),

@@ -282,6 +282,7 @@ def test_sphere_covers_contain_their_geometry(source):
         assert inside.all(), (g.name, type(g.geometry).__name__)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["paper.toml", "ur5_cell.toml", "panda_shelf.toml"])
 def test_skipping_pairs_gives_the_minimum_over_every_pair(name):
     """Many configurations, penetrating ones included (a sphere link inside a cylinder once

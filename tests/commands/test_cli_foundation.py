@@ -96,6 +96,7 @@ def test_urdf_command_writes_the_committed_file(tmp_path, capsys):
     assert out.read_text() == (ROBOTS / "table1_arm.urdf").read_text()
 
 
+@pytest.mark.slow
 def test_console_script_runs_and_exits_2_on_bad_input(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("name = 1\n")

@@ -140,6 +140,7 @@ def test_target_in_obstacle_exits_2(tmp_path, capsys, target, margin, words):
     assert "targets.points[1]" in err
 
 
+@pytest.mark.slow
 def test_as_a_script():
     out = subprocess.run(
         [sys.executable, "-m", "swarmplan.cli", "collide", str(SCENES / "paper.toml"), "--json"],

@@ -64,6 +64,7 @@ def test_early_ctrl_c_exits_130_with_one_line(tmp_path, delay_s):
     assert not (tmp_path / "o" / "plan.json").exists()
 
 
+@pytest.mark.slow
 def test_mid_run_ctrl_c_exits_130_with_one_line(tmp_path):
     process = start(
         ["plan", str(SCENES / "paper.toml"), "--out", str(tmp_path / "o"), "--progress"], tmp_path
@@ -84,6 +85,7 @@ def test_mid_run_ctrl_c_exits_130_with_one_line(tmp_path):
     assert not (tmp_path / "o" / "plan.json").exists()
 
 
+@pytest.mark.slow
 def test_commands_do_not_import_trimesh_unless_needed():
     code = (
         "import sys; from swarmplan.cli import main; "

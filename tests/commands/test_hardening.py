@@ -416,6 +416,7 @@ def test_item14_15_scene_exact_refusal_names_file_and_field(tmp_path, capsys):
     assert_one_line(err, "scene.toml: order.solver: the exact solver handles at most 18")
 
 
+@pytest.mark.slow
 def test_item14_order_on_500_targets_finishes(tmp_path, capsys):
     rng = np.random.default_rng(1)
     points = np.column_stack(

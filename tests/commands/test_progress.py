@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import json
 
+import pytest
+
 from swarmplan.cli import main
 from swarmplan.commands.progress import StageProgress
 from tests.commands.small_scene import write_scene
@@ -72,6 +74,7 @@ def test_ik_progress_lines(tmp_path, capsys):
     assert "swarmplan ik: [ik] started (3 steps)" in err and "[ik] done in" in err
 
 
+@pytest.mark.slow
 def test_every_long_stage_of_the_planner_reports_its_steps(tmp_path):
     # a scene with a huge mesh spends minutes in the motion checks: the motions and trajectory
     # stages report each motion, so a log shows the run is alive (issue 13, item 14)

@@ -40,6 +40,7 @@ def _random_problems(robot, n, seed):
     return [IKProblem.build(robot, robot.fk(g), s) for g, s in zip(goals, starts, strict=True)]
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(
     seed=st.integers(0, 2**31 - 1),
@@ -125,6 +126,7 @@ def test_decreasing_alpha_runs(table1_robot):
     assert r.reached and r.error <= TOL
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["ur5", "panda"])
 def test_every_solver_reaches_random_reachable_targets(name, request):
     robot = request.getfixturevalue(name)

@@ -344,6 +344,7 @@ def test_a_358_degree_base_turn_through_an_obstacle_is_rejected(tmp_path):
     assert line and line[0].value > 500, report.summary()
 
 
+@pytest.mark.slow
 def test_line_tolerance_violations_are_caught(tmp_path, line_case):
     arm, W = line_case
     coarse = [W[0], W[-1]]  # one joint-space line between the two ends: it bows off the segment
@@ -381,6 +382,7 @@ def test_reconfigure_stays_at_its_target(tmp_path, line_case):
     assert report.failures[0].value > 1.0
 
 
+@pytest.mark.slow
 def test_continuity_reach_limits_and_tour_length_faults(tmp_path, line_case):
     _, W = line_case
     good = [("start", 0, [W[0], W[0]], {}), (0, 1, W, {})]
@@ -434,6 +436,7 @@ def test_continuity_reach_limits_and_tour_length_faults(tmp_path, line_case):
 # ---- the generator -----------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_generated_scenes_are_deterministic_and_as_specified(tmp_path):
     a = generate_scene(3, tmp_path / "a").read_text()
     b = generate_scene(3, tmp_path / "b").read_text()

@@ -276,6 +276,7 @@ def test_plan_target_inside_obstacle_exits_2(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "target 0" in err and "cylinder A" in err
 
 
+@pytest.mark.slow
 def test_plan_unreachable_target_exits_1_naming_it(tmp_path, capsys):
     text = (SCENES / "paper.toml").read_text().replace("[400, 0, 60]", "[900, 0, 60]")
     scene = tmp_path / "far.toml"

@@ -151,6 +151,7 @@ def test_straight_line_needs_no_ompl() -> None:
     assert path.waypoints.tolist() == [[-0.6, -0.5], [-0.2, 0.5]]
 
 
+@pytest.mark.slow
 def test_boxes_6d() -> None:
     path = plan_free_motion(
         START6, GOAL6, LO6, HI6, boxes6, motion_valid=dense_motion(boxes6, 0.01), seed=3
