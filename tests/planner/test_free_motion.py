@@ -313,6 +313,7 @@ def _det_plan(seed: int) -> FreePath:
     return path
 
 
+@pytest.mark.slow
 def test_deterministic_in_process() -> None:
     a = _det_plan(11)
     other = plan_free_motion([-0.6, -0.5], [0.6, -0.5], LO2, HI2, gap_wall, seed=99)
@@ -347,6 +348,7 @@ def test_deterministic_with_repairs() -> None:
     assert digest(run()) == digest(first)
 
 
+@pytest.mark.slow
 def test_deterministic_across_processes() -> None:
     here = digest(_det_plan(11))
     code = (
@@ -385,6 +387,7 @@ except RuntimeError as exc:
 """
 
 
+@pytest.mark.slow
 def test_silent_subprocess() -> None:
     out = run_python(SILENT_SCRIPT)
     assert out.returncode == 0, out.stderr
