@@ -151,6 +151,7 @@ def test_straight_line_needs_no_ompl() -> None:
     assert path.waypoints.tolist() == [[-0.6, -0.5], [-0.2, 0.5]]
 
 
+@pytest.mark.slow
 def test_boxes_6d() -> None:
     path = plan_free_motion(
         START6, GOAL6, LO6, HI6, boxes6, motion_valid=dense_motion(boxes6, 0.01), seed=3
@@ -312,6 +313,7 @@ def _det_plan(seed: int) -> FreePath:
     return path
 
 
+@pytest.mark.slow
 def test_deterministic_in_process() -> None:
     a = _det_plan(11)
     other = plan_free_motion([-0.6, -0.5], [0.6, -0.5], LO2, HI2, gap_wall, seed=99)
@@ -346,6 +348,7 @@ def test_deterministic_with_repairs() -> None:
     assert digest(run()) == digest(first)
 
 
+@pytest.mark.slow
 def test_deterministic_across_processes() -> None:
     here = digest(_det_plan(11))
     code = (
@@ -384,6 +387,7 @@ except RuntimeError as exc:
 """
 
 
+@pytest.mark.slow
 def test_silent_subprocess() -> None:
     out = run_python(SILENT_SCRIPT)
     assert out.returncode == 0, out.stderr
