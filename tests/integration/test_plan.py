@@ -153,7 +153,22 @@ def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
     # 1072 deg. Choosing for movement, or time, is the objective the plan is asked for.)
     assert plan["total_movement_deg"] <= 0.6 * TABLE2_MOVEMENT_DEG
     selection = plan["configurations"]
-    assert selection["movement_deg"] <= selection["greedy_movement_deg"] + 1e-6
+    line_edges = {tuple(e) for e in tour["edges"]["line"]}
+    free_on_line = [
+        m
+        for m in plan["motions"]
+        if m["kind"] == "free"
+        and "start" not in (m["from"], m["to"])
+        and tuple(sorted((m["from"], m["to"]))) in line_edges
+    ]
+    assert selection["free_on_line"] == len(free_on_line)
+    # What the selection minimises: movement plus 4π (720 deg) per free motion on a line edge.
+    def objective(movement, free_on_line):
+        return movement + 720.0 * free_on_line
+
+    assert objective(selection["movement_deg"], selection["free_on_line"]) <= objective(
+        selection["greedy_movement_deg"], selection["greedy_free_on_line"]
+    ) + 1e-6
 
 
 @pytest.mark.slow

@@ -199,6 +199,8 @@ def _sets_plan(
         set_sizes={i: len(s) for i, s in sets.items()},
         movement=chosen.movement,
         greedy_movement=None if baseline is None else baseline.movement,
+        free_on_line=chosen.free_on_line,
+        greedy_free_on_line=None if baseline is None else baseline.free_on_line,
         ordering_length=tour.length,
     )
 
@@ -256,10 +258,10 @@ def _select(
     ]
     if not found:
         return None, None, {}
-    chosen = min(found, key=lambda s: s.movement)
+    chosen = min(found, key=lambda s: s.objective)
     for _ in range(IMPROVE_ROUNDS):
         better = _improve(world, scene, seeds, book, chosen)
-        if better is None or better.movement >= chosen.movement - 1e-9:
+        if better is None or better.objective >= chosen.objective - 1e-9:
             break
         chosen = better
     baseline = greedy(book, list(chosen.order), closed, back, count)

@@ -89,6 +89,9 @@ class Plan:
         movement: Joint movement of the chosen configurations' motions [rad] (``sets``).
         greedy_movement: The same for the greedy choice, for comparison [rad] (``None`` when
             the greedy choice gets stuck).
+        free_on_line: Free motions on line edges in the chosen configurations' motions: the
+            selection minimises ``movement`` plus 4π rad for each (``sets``).
+        greedy_free_on_line: The same for the greedy choice.
         ordering_length: The tour's length as the ordering priced it [m] (line edges at their
             segment's length, free edges at their free motion's end-effector path length).
         reference_length: LKH-3's tour on the same costs [m] where the exact solver cannot run
@@ -115,6 +118,8 @@ class Plan:
     set_sizes: dict[int, int] = field(default_factory=dict)
     movement: float | None = None
     greedy_movement: float | None = None
+    free_on_line: int | None = None
+    greedy_free_on_line: int | None = None
     ordering_length: float | None = None
     reference_length: float | None = None
     trajectory: Trajectory | None = None

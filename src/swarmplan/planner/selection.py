@@ -24,8 +24,8 @@ every motion.
 The search is lazy: joins not yet checked are assumed feasible (a line only where its ladder has
 a candidate path), and after each shortest-path search the joins it uses
 are checked (the motion computed) and set to infinity when no motion exists; the search repeats
-until every join it uses is checked, which makes it the least total movement over the feasible
-choices. :func:`greedy` is the baseline reported next to it: from the start, always the cheapest
+until every join it uses is checked, which makes it the least total cost (movement plus the
+free-on-line extras, :attr:`Selection.objective`) over the feasible choices. :func:`greedy` is the baseline reported next to it: from the start, always the cheapest
 checked join to the next layer.
 """
 
@@ -83,9 +83,10 @@ class Selection:
         departures: Index of the configuration the arm leaves each target in (different from
             ``configs`` where it reconfigures there).
         legs: The motions, in execution order (staying at a target is no motion).
-        movement: Σ_j |Δq_j| over the joins that count (``[plan] selection``) [rad]: what the
-            selection minimises (without the extra cost of free motions on line edges).
+        movement: Σ_j |Δq_j| over the joins that count (``[plan] selection``) [rad].
         joint_path: Σ of the legs' joint path lengths [rad] (at least ``movement``).
+        free_on_line: How many legs are free motions on line edges (each costs
+            :data:`FREE_ON_LINE_RAD` extra in the search).
     """
 
     order: tuple[int, ...]
@@ -94,6 +95,12 @@ class Selection:
     legs: tuple[Leg, ...]
     movement: float
     joint_path: float
+    free_on_line: int = 0
+
+    @property
+    def objective(self) -> float:
+        """What the search minimises: ``movement`` plus the free-on-line extras [rad]."""
+        return self.movement + FREE_ON_LINE_RAD * self.free_on_line
 
 
 class _Joins:
@@ -270,11 +277,15 @@ def _selection(joins: _Joins, order: list[int], path: list[int]) -> Selection:
             continue
         (i, _), (j, _) = joins.layers[k], joins.layers[k + 1]
         legs.append(Leg(i, j, a if i != START else -1, b if j != START else -1, kind, motion))
-    movement = float(sum(joins.cost[k][path[k], path[k + 1]] for k in range(len(path) - 1)))
+    joins_used = range(len(path) - 1)
+    movement = float(sum(joins.cost[k][path[k], path[k + 1]] for k in joins_used))
+    free_on_line = sum(int(joins.extra[k][path[k], path[k + 1]] > 0.0) for k in joins_used)
     joint_path = float(sum(leg.motion.joint_path_length for leg in legs))
     arrivals = tuple(path[1 : 1 + 2 * len(order) : 2])
     departures = tuple(path[2 : 2 + 2 * len(order) : 2])
-    return Selection(tuple(order), arrivals, departures, tuple(legs), movement, joint_path)
+    return Selection(
+        tuple(order), arrivals, departures, tuple(legs), movement, joint_path, free_on_line
+    )
 
 
 def greedy(

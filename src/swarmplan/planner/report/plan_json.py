@@ -97,6 +97,8 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
             "set_sizes": {str(k): v for k, v in sorted(plan.set_sizes.items())},
             "movement_deg": _degrees(plan.movement),
             "greedy_movement_deg": _degrees(plan.greedy_movement),
+            "free_on_line": plan.free_on_line,
+            "greedy_free_on_line": plan.greedy_free_on_line,
         },
         "ok": plan.ok,
         "problems": list(plan.problems),

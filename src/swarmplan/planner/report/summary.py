@@ -25,9 +25,11 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
     unit = plan.scene.units
     movement = f"total movement {plan.sequence.total_movement_deg:.3f} deg between targets"
     if plan.movement is not None:
-        movement += f"; joint path of the motions {np.rad2deg(plan.movement):.1f} deg"
+        movement += f"; chosen configurations {np.rad2deg(plan.movement):.1f} deg"
+        movement += f" with {plan.free_on_line} free motions on line edges"
         if plan.greedy_movement is not None:
-            movement += f" (greedy choice {np.rad2deg(plan.greedy_movement):.1f} deg)"
+            movement += f" (greedy choice {np.rad2deg(plan.greedy_movement):.1f} deg"
+            movement += f" with {plan.greedy_free_on_line})"
     lines.append(movement)
     lines.append(_motion_table(plan, unit))
     if plan.trajectory is not None:
