@@ -50,7 +50,13 @@ def homogeneous(rotation: np.ndarray | None = None, translation: np.ndarray | No
     return T
 
 
-def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+def point_segment_distance(
+    points: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray | None = None,
+    *,
+    direction: np.ndarray | None = None,
+) -> np.ndarray:
     """Distances of points from segments ``a → b``, in any dimension [the points' unit].
 
     The one point–segment distance of the package: end-effector deviations (3-D, [m]), the broad
@@ -59,15 +65,20 @@ def point_segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> 
 
     Args:
         points: Points, shape (N, k).
-        a: Segment starts: shape (k,), one segment for every point, or (N, k), one per point.
-        b: Segment ends, the shape of ``a``.
+        a: Segment starts: shape (k,) or (N, k) (broadcast against ``points``).
+        b: Segment ends, the shape of ``a``: one segment for every point when the segment
+            (``b − a``) is (k,), one per point when it is (N, k).
+        direction: Instead of ``b``: ``b − a``, when the caller has it already (the broad phase
+            shares one direction between several calls).
 
     Returns:
         Shape (N,), in the unit of the coordinates.
     """
+    if (b is None) == (direction is None):
+        raise TypeError("point_segment_distance takes the segments' ends b or their direction")
     points = np.asarray(points, dtype=float)
     a = np.asarray(a, dtype=float)
-    d = np.asarray(b, dtype=float) - a
+    d = np.asarray(b, dtype=float) - a if direction is None else np.asarray(direction, dtype=float)
     rel = points - a
     if d.ndim == 1:  # one segment: matrix-vector products
         dd = float(d @ d)

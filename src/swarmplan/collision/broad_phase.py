@@ -126,13 +126,12 @@ def segment_segment_lower(p: np.ndarray, q: np.ndarray, a: np.ndarray, b: np.nda
     """
     d1 = q - p
     d2 = np.broadcast_to(b - a, d1.shape)
-    A, B = np.broadcast_to(a, d1.shape), np.broadcast_to(b, d1.shape)
     ends = np.minimum.reduce(
         [
-            point_segment_distance(p, A, B),
-            point_segment_distance(q, A, B),
-            point_segment_distance(A, p, q),
-            point_segment_distance(B, p, q),
+            point_segment_distance(p, a, direction=d2),
+            point_segment_distance(q, a, direction=d2),
+            point_segment_distance(np.broadcast_to(a, d1.shape), p, direction=d1),
+            point_segment_distance(np.broadcast_to(b, d1.shape), p, direction=d1),
         ]
     )
     aa = np.einsum("ij,ij->i", d1, d1)
