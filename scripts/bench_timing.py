@@ -24,12 +24,12 @@ Run: ``python scripts/bench_timing.py [--motions 20] [--seed 0] [--step-deg 0.5]
 from __future__ import annotations
 
 import argparse
-import json
 from collections.abc import Callable
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
+from swarmplan.io.strict_json import read_plan_json
 from swarmplan.planner.timing.methods import (
     JointLimits,
     TimedMotion,
@@ -126,8 +126,7 @@ def main() -> None:
         "sparse": [sparse_motion(rng) for _ in range(args.motions)],
     }
     if args.plan:
-        with open(args.plan) as f:
-            plan = json.load(f)
+        plan = read_plan_json(args.plan)
         kinds["plan"] = [np.radians(m["waypoints_deg"]) for m in plan["motions"]]
     for kind, motions in kinds.items():
         sizes = [len(W) for W in motions]
