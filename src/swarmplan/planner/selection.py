@@ -25,8 +25,9 @@ The search is lazy: joins not yet checked are assumed feasible (a line only wher
 a candidate path), and after each shortest-path search the joins it uses
 are checked (the motion computed) and set to infinity when no motion exists; the search repeats
 until every join it uses is checked, which makes it the least total cost (movement plus the
-free-on-line extras, :attr:`Selection.objective`) over the feasible choices. :func:`greedy` is the baseline reported next to it: from the start, always the cheapest
-checked join to the next layer.
+free-on-line extras, :attr:`Selection.objective`) over the feasible choices. :func:`greedy`
+is the baseline reported next to it: from the start, always the cheapest checked join to the
+next layer.
 """
 
 from __future__ import annotations
