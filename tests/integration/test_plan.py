@@ -162,13 +162,15 @@ def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
         and tuple(sorted((m["from"], m["to"]))) in line_edges
     ]
     assert selection["free_on_line"] == len(free_on_line)
+
     # What the selection minimises: movement plus 4π (720 deg) per free motion on a line edge.
     def objective(movement, free_on_line):
         return movement + 720.0 * free_on_line
 
-    assert objective(selection["movement_deg"], selection["free_on_line"]) <= objective(
-        selection["greedy_movement_deg"], selection["greedy_free_on_line"]
-    ) + 1e-6
+    assert (
+        objective(selection["movement_deg"], selection["free_on_line"])
+        <= objective(selection["greedy_movement_deg"], selection["greedy_free_on_line"]) + 1e-6
+    )
 
 
 @pytest.mark.slow
