@@ -62,7 +62,7 @@ def test_clearance_penalty_with_an_analytic_clearance(table1_robot):
         [0.4, 0, 0.06],
         prev,
         clearance=clearance,
-        clearance_margin=0.2,
+        link_margin=0.2,
         clearance_weight=100.0,
     )
     plain = IKProblem.build(table1_robot, [0.4, 0, 0.06], prev)

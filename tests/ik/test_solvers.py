@@ -212,7 +212,7 @@ def test_clearance_callable_steers_the_solution(paper_scene):
         paper_scene.targets[0],
         paper_scene.start,
         clearance=clearance,
-        clearance_margin=0.3,
+        link_margin=0.3,
     )
     r_free = solve_qpso(free, QPSOSettings.fast(), 0)
     assert abs(r_free.q[3]) < 1e-6

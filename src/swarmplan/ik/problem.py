@@ -10,7 +10,7 @@ Variants (all switchable on the problem):
 * ``joint_weights``: a per-joint factor on |Δθ_i| (default 1 for every joint),
 * ``clearance``: any callable ``clearance(Q (N, nq)) -> (N,)`` minimum distance [m] between
   the arm and the obstacles (e.g. ``swarmplan.collision.ArmChecker(...).configs_clear(Q)
-  .min_distance``); configurations closer than ``clearance_margin`` pay
+  .min_distance``); configurations closer than ``link_margin`` pay
   ``clearance_weight · (margin − d)`` in the scene unit per scene unit of intrusion.
 
 Which minimiser is "the" solution. Because Eq. 5 adds movement to a (non-squared) error norm,
@@ -76,7 +76,7 @@ class IKProblem:
         joint_weights: Per-joint factors on |Δθ_i|, shape (nq,).
         tolerance: Position error that counts as reached [m].
         clearance: Optional whole-arm clearance callable (see the module docstring).
-        clearance_margin: Clearance below which the penalty applies [m].
+        link_margin: Clearance below which the penalty applies [m].
         clearance_weight: Penalty per unit of intrusion (cost units per scene length unit).
     """
 
@@ -91,7 +91,7 @@ class IKProblem:
     joint_weights: np.ndarray = field(default_factory=lambda: np.ones(0))
     tolerance: float = DEFAULT_TOLERANCE
     clearance: ClearanceFn | None = None
-    clearance_margin: float = 0.0
+    link_margin: float = 0.0
     clearance_weight: float = 1000.0
 
     @classmethod
@@ -107,7 +107,7 @@ class IKProblem:
         joint_weights: np.ndarray | None = None,
         tolerance: float = DEFAULT_TOLERANCE,
         clearance: ClearanceFn | None = None,
-        clearance_margin: float = 0.0,
+        link_margin: float = 0.0,
         clearance_weight: float = 1000.0,
         lower: np.ndarray | None = None,
         upper: np.ndarray | None = None,
@@ -124,7 +124,7 @@ class IKProblem:
             joint_weights: Per-joint weights on |Δθ_i| (default all 1).
             tolerance: Position error counted as reached [m].
             clearance: Optional clearance callable ``Q (N, nq) -> (N,)`` [m].
-            clearance_margin: Clearance the arm should keep [m].
+            link_margin: Clearance the arm should keep [m].
             clearance_weight: Penalty weight per scene unit of intrusion.
             lower: Joint limits to use instead of the robot's (must be finite).
             upper: Joint limits to use instead of the robot's (must be finite).
@@ -151,7 +151,7 @@ class IKProblem:
             joint_weights=weights.copy(),
             tolerance=float(tolerance),
             clearance=clearance,
-            clearance_margin=float(clearance_margin),
+            link_margin=float(link_margin),
             clearance_weight=float(clearance_weight),
         )
 
@@ -179,7 +179,7 @@ class IKProblem:
         if self.clearance is None:
             return np.zeros(len(Q))
         d = np.asarray(self.clearance(Q), dtype=float).reshape(len(Q))
-        intrusion = np.maximum(self.clearance_margin - d, 0.0) / self.unit_scale
+        intrusion = np.maximum(self.link_margin - d, 0.0) / self.unit_scale
         return self.clearance_weight * intrusion
 
     def evaluate(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -215,7 +215,7 @@ def polish(problem: IKProblem, q0: np.ndarray, max_iterations: int) -> np.ndarra
     constraints: list[dict] = [{"type": "eq", "fun": position, "jac": position_jac}]
     if problem.clearance is not None:
         clear = problem.clearance
-        margin = problem.clearance_margin
+        margin = problem.link_margin
         if float(np.asarray(clear(q0[None]))[0]) >= margin:
             constraints.append(
                 {"type": "ineq", "fun": lambda x: float(np.asarray(clear(x[None, :n]))[0]) - margin}
@@ -272,7 +272,7 @@ def _clear_enough(problem: IKProblem, q: np.ndarray) -> bool:
     if problem.clearance is None:
         return True
     clearance = float(np.asarray(problem.clearance(q[None]))[0])
-    return clearance >= problem.clearance_margin - CLEARANCE_SLACK
+    return clearance >= problem.link_margin - CLEARANCE_SLACK
 
 
 def refine(

@@ -115,7 +115,7 @@ def solve_sequence(
     indices: list[int] | None = None,
     unit_scale: float = 1e-3,
     clearance: ClearanceFn | None = None,
-    clearance_margin: float = 0.0,
+    link_margin: float = 0.0,
     progress: Callable[[int, IKResult], None] | None = None,
     swarm_progress: Callable[[int, np.ndarray], None] | None = None,
 ) -> SequenceResult:
@@ -131,7 +131,7 @@ def solve_sequence(
         indices: Each target's index for reporting (default ``0 … n−1``).
         unit_scale: Metres per length unit of the error term (1e-3: mm).
         clearance: Optional whole-arm clearance callable ``Q (N, nq) -> (N,)`` [m].
-        clearance_margin: Clearance the arm should keep [m].
+        link_margin: Clearance the arm should keep [m].
         progress: Called after each target with its position in the sequence and result.
         swarm_progress: Called with ``(k, X)``: target ``k``'s QPSO swarm (N, nq) after each
             iteration, for live viewers.
@@ -156,7 +156,7 @@ def solve_sequence(
         joint_weights=_checked_weights(robot, cost),
         tolerance=cost.tolerance,
         clearance=clearance,
-        clearance_margin=clearance_margin,
+        link_margin=link_margin,
     )
     revolute = np.array([k == "revolute" for k in robot.joint_kinds])
     steps = _solve_in_turn(

@@ -95,7 +95,7 @@ def rescue(
                 previous,
                 unit_scale=world.scale,
                 clearance=clearance,
-                clearance_margin=margin,
+                link_margin=margin,
             )
             found = []
             for s in range(rescue_seeds):

@@ -245,7 +245,7 @@ def _rescue(
         world.start,
         unit_scale=world.scale,
         clearance=clearance,
-        clearance_margin=margin,
+        link_margin=margin,
     )
     for s in range(rescue_seeds):
         result = solve_qpso(problem, QPSOSettings.paper(), seeds.seed("set rescue", index, s))

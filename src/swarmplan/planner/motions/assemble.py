@@ -127,7 +127,7 @@ def track(
             robot.fk(q_b),
             spacing,
             clearance=None if buffer is None else world.clearance,
-            clearance_margin=checker.link_margin,
+            link_margin=checker.link_margin,
             clearance_buffer=buffer or 0.0,
         )
         motion = checked_motion(world, line_tolerance, start, end, "line", tracked.waypoints)

@@ -13,7 +13,7 @@ of the position Jacobian) is used for two secondary aims, in this order of weigh
    and as a last resort the remaining gap is closed by a short joint-space line, reported in
    :attr:`TrackedLine.joint_space_tail`).
 2. **Keep whole-arm clearance.** When a clearance callable is given and the arm comes within
-   ``clearance_margin + clearance_buffer`` of an obstacle, the finite-difference gradient of the
+   ``link_margin + clearance_buffer`` of an obstacle, the finite-difference gradient of the
    clearance is added to the null-space motion.
 
 The robot executes straight joint-space lines between consecutive waypoints; the planner checks
@@ -58,7 +58,7 @@ class _Tracker:
         self,
         robot: Robot,
         clearance: ClearanceFn | None,
-        clearance_margin: float,
+        link_margin: float,
         clearance_buffer: float,
         damping: float,
         max_joint_step: float,
@@ -66,7 +66,7 @@ class _Tracker:
         self.robot = robot
         self.lower, self.upper = robot.lower, robot.upper
         self.clearance = clearance
-        self.margin = clearance_margin
+        self.link_margin = link_margin
         self.buffer = clearance_buffer
         self.damping = damping
         self.max_joint_step = max_joint_step
@@ -77,7 +77,7 @@ class _Tracker:
         h = 1e-5
         Q = np.vstack([q, q + h * np.eye(len(q))])
         d = np.asarray(self.clearance(Q), dtype=float)
-        if not np.isfinite(d[0]) or d[0] > self.margin + self.buffer:
+        if not np.isfinite(d[0]) or d[0] > self.link_margin + self.buffer:
             return np.zeros_like(q)
         grad = (d[1:] - d[0]) / h
         norm = np.linalg.norm(grad)
@@ -86,7 +86,7 @@ class _Tracker:
         urgency = (
             1.0
             if np.isinf(self.buffer)
-            else min(1.0, (self.margin + self.buffer - d[0]) / self.buffer)
+            else min(1.0, (self.link_margin + self.buffer - d[0]) / self.buffer)
         )
         return urgency * self.max_joint_step * grad / norm
 
@@ -120,7 +120,7 @@ def track_line(
     spacing: float = 1e-3,
     *,
     clearance: ClearanceFn | None = None,
-    clearance_margin: float = 0.0,
+    link_margin: float = 0.0,
     clearance_buffer: float = 0.02,
     damping: float = 1e-6,
     max_joint_step: float = 0.02,
@@ -135,7 +135,7 @@ def track_line(
         p_to: End of the line [m].
         spacing: Largest end-effector step between waypoints along the line [m].
         clearance: Optional whole-arm clearance ``Q (N, nq) -> (N,)`` [m].
-        clearance_margin: Clearance to keep [m].
+        link_margin: Clearance to keep [m].
         clearance_buffer: Distance above the margin at which the clearance push starts [m].
         damping: Damping of the least-squares steps [m].
         max_joint_step: Largest null-space drift per iteration [rad].
@@ -147,9 +147,7 @@ def track_line(
     q_to = np.asarray(q_to, dtype=float)
     p_from = np.asarray(p_from, dtype=float)
     p_to = np.asarray(p_to, dtype=float)
-    tracker = _Tracker(
-        robot, clearance, clearance_margin, clearance_buffer, damping, max_joint_step
-    )
+    tracker = _Tracker(robot, clearance, link_margin, clearance_buffer, damping, max_joint_step)
     length = float(np.linalg.norm(p_to - p_from))
     steps = max(1, int(np.ceil(length / spacing)))
     # Joint-space distance may need more steps than the line does (self-motion at a target).
@@ -194,7 +192,7 @@ def improve_clearance(
     robot: Robot,
     q: np.ndarray,
     clearance: ClearanceFn,
-    clearance_margin: float,
+    link_margin: float,
     *,
     goal: float | None = None,
     iterations: int = 400,
@@ -204,13 +202,13 @@ def improve_clearance(
 
     A local method: gradient ascent of the clearance projected on the null space of the position
     Jacobian, the end effector held by least-squares corrections. It stops when the clearance
-    reaches ``goal`` (default ``clearance_margin`` + 1 mm) or stops improving.
+    reaches ``goal`` (default ``link_margin`` + 1 mm) or stops improving.
 
     Args:
         robot: The arm.
         q: Start configuration (its end-effector position is kept) [rad or m].
         clearance: Whole-arm clearance ``Q (N, nq) -> (N,)`` [m].
-        clearance_margin: Clearance the arm must keep [m].
+        link_margin: Clearance the arm must keep [m].
         goal: Clearance to reach [m].
         iterations: Largest number of steps.
         max_joint_step: Largest joint step [rad].
@@ -218,7 +216,7 @@ def improve_clearance(
     Returns:
         The configuration reached (``q`` itself if nothing better was found).
     """
-    goal = clearance_margin + 1e-3 if goal is None else goal
+    goal = link_margin + 1e-3 if goal is None else goal
     p = robot.fk(q)
     tracker = _Tracker(robot, clearance, goal, np.inf, 1e-6, max_joint_step)
     best_q, best_d = np.asarray(q, dtype=float), float(clearance(np.asarray(q)[None])[0])
