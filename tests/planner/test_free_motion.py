@@ -7,13 +7,19 @@ import itertools
 import subprocess
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 from ompl import util as ou
 
-from swarmplan.planner.motions.free_motion import FreeMotionSettings, FreePath, plan_free_motion
+from swarmplan.planner.motions.free_motion import (
+    FreeMotionSettings,
+    FreePath,
+    plan_free_motion,
+    shorten_free_path,
+)
 
 HERE = Path(__file__).resolve().parent
 URDF = HERE.parents[1] / "robots" / "table1_arm.urdf"
@@ -267,6 +273,25 @@ def test_thin_wall_repaired_with_motion_check(seed: int) -> None:
     assert thin_wall_motion(path.waypoints)
     assert_path(path, THIN_START, THIN_GOAL, thin_wall, step=1e-4)
     assert path.motions_checked > 0 and path.repaired_edges >= 1  # these seeds need repairs
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_shortening_later_gives_the_same_path(seed: int) -> None:
+    """Raw path now, shortcut later (the selection's lazy joins) = shortcut at once."""
+    args = (THIN_START, THIN_GOAL, LO2, HI2, thin_wall)
+    kwargs = {"motion_valid": thin_wall_motion, "seed": seed}
+    at_once = plan_free_motion(*args, **kwargs, settings=THIN_SETTINGS)
+    raw = plan_free_motion(*args, **kwargs, settings=replace(THIN_SETTINGS, simplify=False))
+    assert at_once is not None and raw is not None
+    assert thin_wall_motion(raw.waypoints) and len(raw.waypoints) > len(at_once.waypoints)
+    later = shorten_free_path(raw.waypoints, LO2, HI2, thin_wall, **kwargs, settings=THIN_SETTINGS)
+    assert later is not None
+    np.testing.assert_array_equal(later.waypoints, at_once.waypoints)
+    # a raw path the motion check rejects as a whole is no path
+    never = shorten_free_path(
+        raw.waypoints, LO2, HI2, thin_wall, motion_valid=lambda w: False, seed=seed
+    )
+    assert never is None
 
 
 def test_motion_check_always_rejecting_gives_none() -> None:

@@ -46,6 +46,7 @@ class StubBook:
         self.start_ok = start_ok  # t -> bool (|S_t|,): a free motion from the start
         self.reconf_ok = reconf_ok  # t -> bool (|S_t|, |S_t|)
         self.queries: list[tuple] = []
+        self.shortened: list[tuple] = []
 
     def q(self, t, c):
         return self.world.start if t == START else self.sets[t].configurations[c]
@@ -73,8 +74,9 @@ class StubBook:
         ok = self.kinds[key] == "line" and self.line_bound[key][pair] and self.line_ok[key][pair]
         return self._motion(i, a, j, b) if ok else None
 
-    def free_motion(self, i, j, a, b):
-        self.queries.append(("free", i, j, a, b))
+    def free_motion(self, i, j, a, b, shortened=True):
+        # the search asks whether a join exists; the chosen legs ask for their shortened path
+        (self.shortened if shortened else self.queries).append(("free", i, j, a, b))
         if i == START:
             return self._motion(START, 0, j, b) if self.start_ok[j][b] else None
         key, pair = self._pair(i, j, a, b)
@@ -249,6 +251,20 @@ def test_legs_are_the_motions_of_the_chosen_path(seed):
         arrive = next(leg for leg in chosen.legs if leg.end == t and leg.kind != "reconfigure")
         leave = next(leg for leg in chosen.legs if leg.start == t and leg.kind != "reconfigure")
         assert arrive.end_config == chosen.configs[k] and leave.start_config == chosen.departures[k]
+    # only the chosen free legs are shortened (the search only asked whether joins exist)
+    expected = set()
+    for leg in chosen.legs:
+        if leg.kind == "free":
+            if START in (leg.start, leg.end):
+                t, c = (
+                    (leg.end, leg.end_config)
+                    if leg.start == START
+                    else (leg.start, leg.start_config)
+                )
+                expected.add(("free", START, t, 0, c))
+            else:
+                expected.add(("free", leg.start, leg.end, leg.start_config, leg.end_config))
+    assert set(book.shortened) == expected
 
 
 def three_in_a_row() -> StubBook:

@@ -170,10 +170,10 @@ class _Joins:
         book = self.book
         found: tuple[str, LineMotion | FreeMotion] | None = None
         if i == START:
-            motion = book.free_motion(START, j, 0, b)
+            motion = book.free_motion(START, j, 0, b, shortened=False)
             found = None if motion is None else ("free", motion)
         elif j == START:
-            motion = book.free_motion(START, i, 0, a)
+            motion = book.free_motion(START, i, 0, a, shortened=False)
             found = None if motion is None else ("free", motion.reversed())
         elif i == j:
             if a == b:
@@ -189,7 +189,7 @@ class _Joins:
                 else:  # no line after all: a free motion, at the extra cost
                     self.extra[k][a, b] = FREE_ON_LINE_RAD
             if found is None:
-                motion = book.free_motion(i, j, a, b)
+                motion = book.free_motion(i, j, a, b, shortened=False)
                 found = None if motion is None else ("free", motion)
         self.checked[k][a, b] = True
         if found is None:
@@ -277,6 +277,8 @@ def _selection(joins: _Joins, order: list[int], path: list[int]) -> Selection:
         if kind == "stay":
             continue
         (i, _), (j, _) = joins.layers[k], joins.layers[k + 1]
+        if kind == "free":  # the search only needed to know it exists: now the shortcut path
+            motion = _shortened(joins.book, i, j, a, b)
         legs.append(Leg(i, j, a if i != START else -1, b if j != START else -1, kind, motion))
     joins_used = range(len(path) - 1)
     movement = float(sum(joins.cost[k][path[k], path[k + 1]] for k in joins_used))
@@ -287,6 +289,19 @@ def _selection(joins: _Joins, order: list[int], path: list[int]) -> Selection:
     return Selection(
         tuple(order), arrivals, departures, tuple(legs), movement, joint_path, free_on_line
     )
+
+
+def _shortened(book: EdgeBook, i: int, j: int, a: int, b: int) -> FreeMotion:
+    """The shortcut free motion of the join from config ``a`` of ``i`` to ``b`` of ``j``."""
+    if i == START:
+        motion = book.free_motion(START, j, 0, b)
+    elif j == START:
+        motion = book.free_motion(START, i, 0, a)
+        motion = None if motion is None else motion.reversed()
+    else:
+        motion = book.free_motion(i, j, a, b)
+    assert motion is not None  # the search found this join feasible
+    return motion
 
 
 def greedy(

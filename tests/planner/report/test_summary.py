@@ -106,10 +106,12 @@ def test_the_movement_line(text, planned):
     back = next(k for k, m in enumerate(p.motions) if (m.start, m.end) == (last, first))
     moved = sum(np.abs(m.waypoints[-1] - m.waypoints[0]).sum() for m in p.motions[:back])
     (line,) = [x for x in text.splitlines() if x.startswith("total movement")]
-    total, path, greedy = (float(w) for w in line.replace("(", " ").split() if w[0].isdigit())
+    numbers = [float(w) for w in line.replace("(", " ").replace(")", " ").split() if w[0].isdigit()]
+    total, chosen, free_on_line, greedy, greedy_free_on_line = numbers
     assert total == pytest.approx(np.rad2deg(moved), abs=1e-3)
-    assert path == pytest.approx(np.rad2deg(moved), abs=0.05)
+    assert chosen == pytest.approx(np.rad2deg(moved), abs=0.05)
     assert greedy == pytest.approx(np.rad2deg(p.greedy_movement), abs=0.05)
+    assert (free_on_line, greedy_free_on_line) == (p.free_on_line, p.greedy_free_on_line)
 
 
 def test_the_motion_table(text, planned, small_scene):

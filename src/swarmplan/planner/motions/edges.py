@@ -29,7 +29,11 @@ from swarmplan.collision.bounds import ee_lever_arms
 from swarmplan.collision.ee_path import ee_path_length
 from swarmplan.planner.configurations.sets import ConfigurationSet
 from swarmplan.planner.motions.check import check_path
-from swarmplan.planner.motions.free_motion import FreeMotionSettings, plan_free_motion
+from swarmplan.planner.motions.free_motion import (
+    FreeMotionSettings,
+    plan_free_motion,
+    shorten_free_path,
+)
 from swarmplan.planner.motions.ladder import Ladder, LadderSettings, LineMotion
 from swarmplan.planner.seeds import Seeds
 from swarmplan.planner.world import World
@@ -53,6 +57,8 @@ class FreeMotion:
         ee_path_length: The end effector's path length [m].
         joint_path_length: Σ over the lines of Σ_j |Δq_j| [rad or m].
         min_clearance: Proven lower bound of the whole-arm clearance [m].
+        shortened: Whether the path is shortcut already (``False``: OMPL's raw path, which
+            proves the join exists; :meth:`EdgeBook.free_motion` shortens it when asked).
     """
 
     start: int
@@ -61,17 +67,11 @@ class FreeMotion:
     ee_path_length: float
     joint_path_length: float
     min_clearance: float
+    shortened: bool = True
 
     def reversed(self) -> FreeMotion:
         """The same motion run backwards."""
-        return FreeMotion(
-            self.end,
-            self.start,
-            self.waypoints[::-1].copy(),
-            self.ee_path_length,
-            self.joint_path_length,
-            self.min_clearance,
-        )
+        return replace(self, start=self.end, end=self.start, waypoints=self.waypoints[::-1].copy())
 
 
 @dataclass
@@ -126,6 +126,7 @@ class EdgeBook:
             max_iterations=settings.free_iterations, shortcut_attempts=SHORTCUT_ATTEMPTS
         )
         self.free_queries = 0
+        self.from_start: dict[int, FreeMotion | None] = {}  # by end configuration
 
     def add_configurations(self, new: dict[int, np.ndarray]) -> None:
         """Add configurations to the targets' sets (the clear ones not already there).
@@ -206,51 +207,84 @@ class EdgeBook:
         return None
 
     # -- motions ------------------------------------------------------------------------------
-    def free_motion(self, i: int, j: int, a: int, b: int) -> FreeMotion | None:
+    def free_motion(
+        self, i: int, j: int, a: int, b: int, shortened: bool = True
+    ) -> FreeMotion | None:
         """The checked free motion from config ``a`` of target ``i`` to ``b`` of ``j`` (cached).
 
-        ``i = -1`` is the start configuration (``a`` is then ignored).
+        ``i = -1`` is the start configuration (``a`` is then ignored). With ``shortened=False``
+        the motion may be OMPL's raw path: enough to know the join exists, at a fraction of the
+        cost (the selection's search); the shortcut path, computed once when first asked for, is
+        what a plan executes. Decision: a join counts as feasible when the raw path passes the
+        whole-arm check as a whole (the shortcut path then falls back to it where it fails).
         """
         if i < 0:
-            return self._free(self.world.start, self.sets[j].configurations[b], -1, b, None)
-        key = (min(i, j), max(i, j))
-        edge = self.edges.setdefault(key, Edge(*key))
-        pair = (a, b) if i < j else (b, a)
-        if pair not in edge.free:
-            qa = self.sets[key[0]].configurations[pair[0]]
-            qb = self.sets[key[1]].configurations[pair[1]]
-            edge.free[pair] = self._free(qa, qb, pair[0], pair[1], key)
-        motion = edge.free[pair]
-        return motion if motion is None or i < j else motion.reversed()
+            cache, pair, key = self.from_start, b, None
+            qa, qb = self.world.start, self.sets[j].configurations[b]
+            a = -1
+        else:
+            key = (min(i, j), max(i, j))
+            cache = self.edges.setdefault(key, Edge(*key)).free
+            pair = (a, b) if i < j else (b, a)
+            a, b = pair
+            qa, qb = self.sets[key[0]].configurations[a], self.sets[key[1]].configurations[b]
+        if pair not in cache:
+            cache[pair] = self._free(qa, qb, a, b, key)
+        motion = cache[pair]
+        if motion is not None and shortened and not motion.shortened:
+            motion = cache[pair] = self._shortened(motion, key)
+        return motion if motion is None or i < 0 or i < j else motion.reversed()
+
+    def _free_seed(self, a: int, b: int, key: tuple[int, int] | None) -> int:
+        n = len(self.world.targets)
+        return self.seeds.seed("free", *(key if key is not None else (n, n)), a + 1, b + 1)
+
+    def _motion_valid(self, W: np.ndarray) -> bool:
+        return check_path(self.world.checker, W, "free", fast=True).clear
 
     def _free(self, qa, qb, a: int, b: int, key) -> FreeMotion | None:
-        world = self.world
-        checker, robot = world.checker, world.robot
+        """OMPL's raw path from ``qa`` to ``qb``, proven by the whole-arm check."""
+        checker, robot = self.world.checker, self.world.robot
         if not (checker.is_clear(qa) and checker.is_clear(qb)):
             return None
         self.free_queries += 1
-        n = len(world.targets)
-        seed = self.seeds.seed("free", *(key if key is not None else (n, n)), a + 1, b + 1)
         path = plan_free_motion(
             qa,
             qb,
             robot.lower,
             robot.upper,
             checker.is_clear,
-            motion_valid=lambda W: check_path(checker, W, "free", fast=True).clear,
-            seed=seed,
+            motion_valid=self._motion_valid,
+            seed=self._free_seed(a, b, key),
+            settings=replace(self.free_settings, simplify=False),
+        )
+        return None if path is None else self._motion(a, b, path.waypoints, shortened=False)
+
+    def _shortened(self, raw: FreeMotion, key: tuple[int, int] | None) -> FreeMotion:
+        """``raw`` shortcut (exactly as :func:`plan_free_motion` would have on its own)."""
+        robot = self.world.robot
+        path = shorten_free_path(
+            raw.waypoints,
+            robot.lower,
+            robot.upper,
+            self.world.checker.is_clear,
+            motion_valid=self._motion_valid,
+            seed=self._free_seed(raw.start, raw.end, key),
             settings=self.free_settings,
         )
-        if path is None:
-            return None
-        W = np.array(path.waypoints)  # plan_free_motion proved it with motion_valid
+        W = raw.waypoints if path is None else path.waypoints  # None: cannot be, raw was proven
+        return self._motion(raw.start, raw.end, W, shortened=True)
+
+    def _motion(self, a: int, b: int, waypoints: np.ndarray, shortened: bool) -> FreeMotion:
+        W = np.array(waypoints)
         return FreeMotion(
             a,
             b,
             W,
-            ee_path_length(robot, self.ee_levers, W),
+            ee_path_length(self.world.robot, self.ee_levers, W),
             float(np.abs(np.diff(W, axis=0)).sum()),
-            world.link_margin,
+            self.world.link_margin,
+            shortened,
         )
 
     def line_motion(self, i: int, j: int, a: int, b: int) -> LineMotion | None:

@@ -52,7 +52,7 @@ from swarmplan.planner.motions.free_settings import FreeMotionSettings
 from swarmplan.planner.motions.rrt_connect import rrt_connect, seed_for_solve
 from swarmplan.planner.motions.shortcut import simplify_path
 
-__all__ = ["FreeMotionSettings", "FreePath", "plan_free_motion"]
+__all__ = ["FreeMotionSettings", "FreePath", "plan_free_motion", "shorten_free_path"]
 
 StateCheck = Callable[[np.ndarray], bool]
 """``is_valid(q)``: True when joint configuration ``q`` (nq,) [rad] is collision-free."""
@@ -150,21 +150,74 @@ def plan_free_motion(
         raw[0], raw[-1] = start, goal
     t1 = time.perf_counter()
 
-    path = raw
-    if settings.simplify and len(raw) > 2:
-        path = simplify_path(raw, query, np.random.default_rng([seed, _SHORTCUT_STREAM]))
-    if motion_valid is not None and not query.motion_ok(path):
-        if path is raw or not query.motion_ok(raw):
-            return None
-        path = raw
-    t2 = time.perf_counter()
+    path = _shorten(raw, query) if settings.simplify else _proven(raw, query)
+    if path is None:
+        return None
+    return _free_path(query, path, t1 - t0, time.perf_counter() - t1)
 
+
+def shorten_free_path(
+    raw: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    is_valid: StateCheck,
+    *,
+    motion_valid: MotionCheck | None = None,
+    seed: int = 0,
+    settings: FreeMotionSettings | None = None,
+) -> FreePath | None:
+    """The simplification :func:`plan_free_motion` does, on a path it returned unsimplified.
+
+    ``plan_free_motion(..., settings=replace(s, simplify=False))`` followed by this call with the
+    same arguments gives the same waypoints as ``plan_free_motion(..., settings=s)`` whenever the
+    raw path passes ``motion_valid`` as a whole (the raw path the first call returns always
+    does). So a caller can first learn *whether* two configurations are joined and shorten only
+    the motions it keeps.
+
+    Args:
+        raw: (M, nq) waypoints from ``plan_free_motion`` with ``simplify=False`` [rad].
+        lower: Lower joint limits [rad], as given to ``plan_free_motion``.
+        upper: Upper joint limits [rad].
+        is_valid: The same state check.
+        motion_valid: The same polyline check.
+        seed: The same seed.
+        settings: The same settings (``simplify`` is ignored).
+
+    Returns:
+        The shortened path (the raw one where shortening does not pass ``motion_valid``), or
+        ``None`` when not even the raw path passes it.
+    """
+    settings = FreeMotionSettings() if settings is None else settings
+    lower, upper = _as_limits(lower, upper)
+    t0 = time.perf_counter()
+    query = _Query(is_valid, motion_valid, lower, upper, settings, seed, t0 + settings.max_time_s)
+    raw = np.array(raw, dtype=np.float64)
+    path = _shorten(raw, query)
+    return None if path is None else _free_path(query, path, 0.0, time.perf_counter() - t0)
+
+
+def _shorten(raw: np.ndarray, query: _Query) -> np.ndarray | None:
+    """Shortcut ``raw``; the raw path where that fails ``motion_valid``, else ``None``."""
+    if len(raw) <= 2:
+        return _proven(raw, query)
+    path = simplify_path(raw, query, np.random.default_rng([query.seed, _SHORTCUT_STREAM]))
+    if query.motion_valid is not None and not query.motion_ok(path):
+        return _proven(raw, query)
+    return path
+
+
+def _proven(path: np.ndarray, query: _Query) -> np.ndarray | None:
+    """``path`` if it passes ``motion_valid`` as a whole (or none is given), else ``None``."""
+    return path if query.motion_valid is None or query.motion_ok(path) else None
+
+
+def _free_path(query: _Query, path: np.ndarray, planning_s: float, simplify_s: float) -> FreePath:
     waypoints = np.array(path, dtype=np.float64)
     waypoints.flags.writeable = False
     return FreePath(
         waypoints=waypoints,
-        planning_time_s=t1 - t0,
-        simplify_time_s=t2 - t1,
+        planning_time_s=planning_s,
+        simplify_time_s=simplify_s,
         states_checked=query.states_checked,
         motions_checked=query.motions_checked,
         iterations=query.iterations,
