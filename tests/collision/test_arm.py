@@ -312,10 +312,13 @@ def test_coarse_to_fine_check_is_sound_and_complete(robot):
         W = rng.uniform(robot.lower, robot.upper, size=(1, robot.nq))
         W = np.vstack([W, W + rng.normal(0.0, 0.5, size=(2, robot.nq)).cumsum(axis=0)])
         W = np.clip(W, robot.lower, robot.upper)
-        fast = checker.motion_is_clear(W)[0]
+        fast, segment = checker.motion_is_clear(W)
         exact = checker.motion_clear(W).clear
         if exact:
             assert fast
+        if not fast:  # the segment it names fails on its own
+            assert 0 <= segment < len(W) - 1
+            assert not checker.motion_clear(W[segment : segment + 2]).clear
         if fast:
             Q, _, _ = motion_samples(W, checker.lever_arms, motion_step(margin) / 10)
             check = checker.check_batch(Q)

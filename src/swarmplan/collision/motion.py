@@ -303,35 +303,52 @@ def motion_clear_fast(checker, waypoints: np.ndarray) -> tuple[bool, int]:
     (:meth:`~swarmplan.collision.arm.ArmChecker.clear_inflated`); an interval between two
     samples that both pass is proven (every point of it is within ``S / 2`` of travel of one of
     them), and only the others are sampled again at the next, finer step. Far from obstacles a
-    motion is proven with a few per cent of the samples. Where the finest level still fails, the
-    exact check (:func:`motion_clear`) decides, so a motion that only comes close is not
-    rejected.
+    motion is proven with a few per cent of the samples. Where the finest level still fails, its
+    failing samples get the plain test (margins not inflated): one that fails it is a
+    configuration of the motion closer than the margins, so the motion is not clear, and its
+    segment is returned (a failing segment, not necessarily the first; profile: every motion
+    that reached the exact check on a random 15-target scene was in collision, 17 s of its
+    planning). Only where every sample passes does the exact check (:func:`motion_clear`)
+    decide, so a motion that only comes close is not rejected.
 
     Args:
         checker: An :class:`~swarmplan.collision.arm.ArmChecker`.
         waypoints: Configurations, shape (M, nq) [rad or m].
     """
     W = np.atleast_2d(np.asarray(waypoints, dtype=float))
-    pieces = [W]  # polylines still to prove
+    # polylines still to prove, each point with the segment of W it lies on (a point ending a
+    # piece's line k is labelled with that line's segment)
+    pieces = [(W, np.concatenate(([0], np.arange(len(W) - 1))))]
     for level in fast_levels(checker.inflated_step(0)):
         step = checker.inflated_step(level)
-        sampled = [motion_samples(P, checker.lever_arms, step)[0] for P in pieces]
-        ok = checker.clear_inflated(np.concatenate(sampled), level)
+        sampled = []
+        for P, label in pieces:
+            Q, line, _ = motion_samples(P, checker.lever_arms, step)
+            new = label[np.minimum(line + 1, len(P) - 1)]
+            new[0] = label[0]
+            sampled.append((Q, new))
+        ok = checker.clear_inflated(np.concatenate([Q for Q, _ in sampled]), level)
         pieces, start = [], 0
-        for Q in sampled:
+        for Q, label in sampled:
             good = ok[start : start + len(Q)]
             start += len(Q)
-            pieces += _unproven_runs(Q, good)
+            pieces += _unproven_runs(Q, label, good)
         if not pieces:
             return True, -1
+    Q = np.concatenate([P for P, _ in pieces])
+    plain = checker.check_batch(Q, distances=False).clear
+    if not plain.all():
+        return False, int(np.concatenate([label for _, label in pieces])[np.argmin(plain)])
     check = motion_clear(checker, W)
     return check.clear, -1 if check.first_collision is None else check.first_collision.segment
 
 
-def _unproven_runs(Q: np.ndarray, good: np.ndarray) -> list[np.ndarray]:
-    """Runs of consecutive samples joined by intervals not proven (an end that failed)."""
+def _unproven_runs(
+    Q: np.ndarray, label: np.ndarray, good: np.ndarray
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Runs of samples joined by unproven intervals (an end failed), with their labels."""
     if len(Q) == 1:
-        return [] if good[0] else [Q]
+        return [] if good[0] else [(Q, label)]
     bad = ~(good[:-1] & good[1:])  # per interval
     runs, k = [], 0
     while k < len(bad):
@@ -341,6 +358,6 @@ def _unproven_runs(Q: np.ndarray, good: np.ndarray) -> list[np.ndarray]:
         end = k
         while end + 1 < len(bad) and bad[end + 1]:
             end += 1
-        runs.append(Q[k : end + 2])
+        runs.append((Q[k : end + 2], label[k : end + 2]))
         k = end + 1
     return runs
