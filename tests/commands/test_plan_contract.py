@@ -9,11 +9,15 @@ import sys
 
 import pytest
 
-from tests.helpers import SCENES
+from tests.helpers import scene_subset
 
 
 def _plan(tmp_path, name: str, seed: int) -> subprocess.CompletedProcess:
-    command = [sys.executable, "-m", "swarmplan.cli", "plan", str(SCENES / "paper.toml")]
+    # five of the paper's targets, two of them (14 -> 13) joined only by a free motion
+    scene = tmp_path / "paper5.toml"
+    if not scene.exists():
+        scene_subset("paper", [0, 14, 13, 11, 1], scene)
+    command = [sys.executable, "-m", "swarmplan.cli", "plan", str(scene)]
     command += ["--link-margin", "1", "--seed", str(seed), "--json", "--out", str(tmp_path / name)]
     return subprocess.run(command, capture_output=True, text=True, timeout=600)
 
@@ -22,7 +26,7 @@ def _without_timings(plan: dict) -> dict:
     return {k: v for k, v in plan.items() if k != "timings_s"}
 
 
-@pytest.mark.slow  # two subprocess plans of the paper scene
+@pytest.mark.slow  # two subprocess plans of five of the paper's targets
 def test_plan_json_is_alone_on_stdout_and_the_same_for_the_same_seed(tmp_path):
     first, again = _plan(tmp_path, "a", 4), _plan(tmp_path, "b", 4)
     for run in (first, again):

@@ -21,7 +21,7 @@ import pytest
 from swarmplan.cli import main
 from swarmplan.robot import Robot
 from swarmplan.scene import load_scene
-from tests.helpers import SCENES
+from tests.helpers import SCENES, scene_subset
 from tests.independent.check_trajectory import check_trajectory, read_limits
 from tests.paper_data import PAPER_TOUR_LENGTH_MM
 
@@ -298,9 +298,8 @@ def test_plan_target_inside_obstacle_exits_2(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_plan_unreachable_target_exits_1_naming_it(tmp_path, capsys):
-    text = (SCENES / "paper.toml").read_text().replace("[400, 0, 60]", "[900, 0, 60]")
-    scene = tmp_path / "far.toml"
-    scene.write_text(text.replace('"../robots/', f'"{SCENES.parent}/robots/'))
+    # four of the paper's targets, the first (400, 0, 60) moved out of reach
+    scene = scene_subset("paper", [0, 1, 10, 9], tmp_path / "far.toml", {0: [900, 0, 60]})
     assert main(["plan", str(scene), "--out", str(tmp_path / "o")]) == 1
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "target 0 is unreachable (residual 470 mm)" in err

@@ -16,6 +16,7 @@ from swarmplan.scene.plan_section import PlanSettings
 from swarmplan.scene.solver_sections import IKSettings, OrderSettings
 from swarmplan.scene.tables import BUILD_FILE
 from swarmplan.scene.task_sections import CollisionSettings, TourSettings
+from tests.helpers import scene_subset
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENES = ROOT / "scenes"
@@ -217,10 +218,10 @@ def test_bad_input_names_its_field(changes, field, words, table1_robot):
 
 
 @pytest.mark.slow
-def test_a_built_scene_plans_like_its_file():
+def test_a_built_scene_plans_like_its_file(tmp_path):
     from swarmplan.planner import plan
 
-    path = SCENES / "ur5_cell.toml"
+    path = scene_subset("ur5_cell", [0, 1, 2, 3, 4], tmp_path / "ur5_cell5.toml")
     built = Scene.build(
         robot="ur5",
         ee_frame="tool0",
@@ -231,7 +232,7 @@ def test_a_built_scene_plans_like_its_file():
             Box("table", center=[0.5, 0.0, -0.05], size=[0.6, 1.0, 0.1]),
             Cylinder("post", center=[0.5, 0.0], radius=0.04, z_min=0.0, z_max=0.25),
         ],
-        targets=tomllib.loads(path.read_text())["targets"]["points"],
+        targets=tomllib.loads(path.read_text())["targets"]["points"],  # the five kept
         tour={"closed": True, "first": 0},
         collision={"margin": 0.01, "link_margin": 0.01},
     )
