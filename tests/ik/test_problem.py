@@ -72,6 +72,26 @@ def test_clearance_penalty_with_an_analytic_clearance(table1_robot):
     assert np.allclose(p.cost(Q), expected)
     assert np.any(d < 0.2) and np.any(d > 0.2)
 
+    # With the margin test, the clearance is asked only for the configurations that fail it,
+    # and the penalty is the same.
+    asked = []
+
+    def counted(Q):
+        asked.append(len(Q))
+        return clearance(Q)
+
+    tested = IKProblem.build(
+        table1_robot,
+        [0.4, 0, 0.06],
+        prev,
+        clearance=counted,
+        link_margin=0.2,
+        clearance_weight=100.0,
+        keeps_margin=lambda Q: clearance(Q) >= 0.2,
+    )
+    np.testing.assert_array_equal(tested.cost(Q), p.cost(Q))
+    assert asked == [int((d < 0.2).sum())]
+
 
 def test_start_outside_limits_is_a_clear_input_error(table1_robot):
     with pytest.raises(InputError, match=r"start\[4\].*outside joint 'joint5'.*limits"):

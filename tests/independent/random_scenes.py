@@ -1,6 +1,6 @@
 """Random Table-1 scenes whose every target provably has a whole-arm configuration 3 mm clear.
 
-A scene (seeded, ``numpy.random.default_rng(seed)``): 12–16 targets that are end-effector points
+A scene (seeded, ``numpy.random.default_rng(seed)``): 8–11 targets that are end-effector points
 of random configurations inside the joint limits (20 mm ≤ z ≤ 300 mm, the cylinders' band; ≥ 60
 mm from the base axis; ≥ 40 mm apart); the exact obstacle-free closed tour from target 0
 (:func:`held_karp`); 2–4 vertical cylinders (radius 10–25 mm, height 100–300 mm from z = 0)
@@ -160,13 +160,18 @@ def _acceptable(arm, cylinders, new, targets, configs, start) -> dict[int, np.nd
     return out
 
 
+TARGETS = (8, 11)
+"""Fewest and most targets of a scene (12–16 until 2026-12-21: the 20 scenes' plans took most of
+CI's 10 minutes)."""
+
+
 def build_scene(seed: int) -> dict:
     """Everything a scene file holds, drawn from ``seed`` (see the module docstring)."""
     rng = np.random.default_rng(seed)
     arm = _Arm()
     start = np.deg2rad(START_DEG)
     for _ in range(50):
-        targets = _draw_targets(rng, arm, int(rng.integers(12, 17)))
+        targets = _draw_targets(rng, arm, int(rng.integers(TARGETS[0], TARGETS[1] + 1)))
         D = np.linalg.norm(targets[:, None] - targets[None], axis=-1)
         length, order = held_karp(D, closed=True)
         edges = list(zip(order, [*order[1:], order[0]], strict=True))

@@ -35,6 +35,9 @@ from swarmplan.robot import Robot
 
 MovementNorm = Literal["l1", "l2"]
 ClearanceFn = Callable[[np.ndarray], np.ndarray]
+MarginTest = Callable[[np.ndarray], np.ndarray]
+"""``keeps_margin(Q (N, nq)) -> (N,) bool``: True where a configuration keeps ``link_margin``
+(a collision test, no distance)."""
 """Whole-arm clearance of configurations: ``Q (N, nq) -> (N,)`` [m] (negative: penetration)."""
 
 DEFAULT_TOLERANCE = 1e-9
@@ -78,6 +81,10 @@ class IKProblem:
         clearance: Optional whole-arm clearance callable (see the module docstring).
         link_margin: Clearance below which the penalty applies [m].
         clearance_weight: Penalty per unit of intrusion (cost units per scene length unit).
+        keeps_margin: Optional cheap test of the configurations that keep ``link_margin``; with
+            it the penalty asks ``clearance`` only for the others (the same penalty: theirs is
+            zero; profile: the distances of whole swarms were most of a clutter scene's
+            clearance rescue).
     """
 
     robot: Robot
@@ -93,6 +100,7 @@ class IKProblem:
     clearance: ClearanceFn | None = None
     link_margin: float = 0.0
     clearance_weight: float = 1000.0
+    keeps_margin: MarginTest | None = None
 
     @classmethod
     def build(
@@ -111,6 +119,7 @@ class IKProblem:
         clearance_weight: float = 1000.0,
         lower: np.ndarray | None = None,
         upper: np.ndarray | None = None,
+        keeps_margin: MarginTest | None = None,
     ) -> IKProblem:
         """Validate the inputs and build a problem.
 
@@ -128,6 +137,8 @@ class IKProblem:
             clearance_weight: Penalty weight per scene unit of intrusion.
             lower: Joint limits to use instead of the robot's (must be finite).
             upper: Joint limits to use instead of the robot's (must be finite).
+            keeps_margin: Optional ``Q -> bool (N,)``: which configurations keep
+                ``link_margin`` (see the class).
 
         Raises:
             InputError: On a bad shape, a non-finite value or a start outside the limits.
@@ -153,6 +164,7 @@ class IKProblem:
             clearance=clearance,
             link_margin=float(link_margin),
             clearance_weight=float(clearance_weight),
+            keeps_margin=keeps_margin,
         )
 
     @property
@@ -178,7 +190,13 @@ class IKProblem:
         Q = np.atleast_2d(Q)
         if self.clearance is None:
             return np.zeros(len(Q))
-        d = np.asarray(self.clearance(Q), dtype=float).reshape(len(Q))
+        if self.keeps_margin is None:
+            d = np.asarray(self.clearance(Q), dtype=float).reshape(len(Q))
+        else:
+            d = np.full(len(Q), np.inf)
+            near = ~np.asarray(self.keeps_margin(Q), dtype=bool).reshape(len(Q))
+            if near.any():
+                d[near] = np.asarray(self.clearance(Q[near]), dtype=float).reshape(-1)
         intrusion = np.maximum(self.link_margin - d, 0.0) / self.unit_scale
         return self.clearance_weight * intrusion
 

@@ -246,6 +246,10 @@ class World:
         """The checker's clearance as a callable (IK penalty, clearance pushes)."""
         return clearance_function(self.checker)
 
+    def keeps_margin(self, Q: np.ndarray) -> np.ndarray:
+        """Which configurations keep ``link_margin`` (coal's collision test, no distance)."""
+        return self.checker.check_batch(np.atleast_2d(Q), distances=False).clear
+
     @property
     def exact_ok(self) -> bool:
         """Whether the exact tour solver can run on this many targets."""

@@ -96,6 +96,7 @@ def rescue(
                 unit_scale=world.scale,
                 clearance=clearance,
                 link_margin=margin,
+                keeps_margin=world.keeps_margin,
             )
             found = []
             for s in range(rescue_seeds):

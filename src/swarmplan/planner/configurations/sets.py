@@ -246,6 +246,7 @@ def _rescue(
         unit_scale=world.scale,
         clearance=clearance,
         link_margin=margin,
+        keeps_margin=world.keeps_margin,
     )
     for s in range(rescue_seeds):
         result = solve_qpso(problem, QPSOSettings.paper(), seeds.seed("set rescue", index, s))
