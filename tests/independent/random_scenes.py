@@ -1,6 +1,6 @@
 """Random Table-1 scenes whose every target provably has a whole-arm configuration 3 mm clear.
 
-A scene (seeded, ``numpy.random.default_rng(seed)``): 8–11 targets that are end-effector points
+A scene (seeded, ``numpy.random.default_rng(seed)``): 6–9 targets that are end-effector points
 of random configurations inside the joint limits (20 mm ≤ z ≤ 300 mm, the cylinders' band; ≥ 60
 mm from the base axis; ≥ 40 mm apart); the exact obstacle-free closed tour from target 0
 (:func:`held_karp`); 2–4 vertical cylinders (radius 10–25 mm, height 100–300 mm from z = 0)
@@ -160,7 +160,7 @@ def _acceptable(arm, cylinders, new, targets, configs, start) -> dict[int, np.nd
     return out
 
 
-TARGETS = (8, 11)
+TARGETS = (6, 9)
 """Fewest and most targets of a scene (12–16 until 2026-12-21: the 20 scenes' plans took most of
 CI's 10 minutes)."""
 

@@ -445,7 +445,7 @@ def test_generated_scenes_are_deterministic_and_as_specified(tmp_path):
         s = build_scene(seed)
         spec = read_scene(generate_scene(seed, tmp_path / "c"))
         P = spec.targets
-        assert 8 <= len(P) <= 11 and spec.unit == "mm" and spec.link_margin == 1
+        assert 6 <= len(P) <= 9 and spec.unit == "mm" and spec.link_margin == 1
         assert np.all(P[:, 2] >= 20)
         D = np.linalg.norm(P[:, None] - P[None], axis=-1) + np.eye(len(P)) * 1e9
         assert D.min() >= 40

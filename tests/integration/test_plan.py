@@ -23,6 +23,7 @@ from swarmplan.robot import Robot
 from swarmplan.scene import load_scene
 from tests.helpers import SCENES, scene_subset
 from tests.independent.check_trajectory import check_trajectory, read_limits
+from tests.integration.checked_plans import checked
 from tests.paper_data import PAPER_TOUR_LENGTH_MM
 
 # the session's repo_plan, shared with test_random_scenes: one worker (pytest-xdist, loadgroup)
@@ -305,3 +306,13 @@ def test_plan_unreachable_target_exits_1_naming_it(tmp_path, capsys):
     assert len(err.splitlines()) == 1 and "target 0 is unreachable (residual 470 mm)" in err
     plan = json.loads((tmp_path / "o" / "plan.json").read_text())
     assert plan["ok"] is False and plan["targets"][0]["unreachable"] is True
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("key", ["paper_1mm", "ur5_cell", "panda_shelf"])
+def test_repo_scene_plans_pass_the_independent_check(key, repo_plan):
+    """The independent checker (tests/independent, no swarmplan code) on the plans above:
+    paper_1mm is the paper scene at --link-margin 1 (with --html, which only adds a file)."""
+    run = checked(repo_plan(key))
+    assert run.code == 0, run.line()
+    assert run.report.ok, run.line()

@@ -6,6 +6,10 @@ Both scenes must plan complete, every motion clear, and pass the independent che
 many target pairs blocked for the end effector under the paper's segment rule (``swarmplan
 collide``), never a line motion across a blocked pair, and the arm passing within a few
 centimetres of the clutter.
+
+The plans are marked ``heavy`` (1.5–3 minutes each on 2 cores, more than CI's 10 minutes can hold
+beside the rest): the default ``pytest`` leaves them out, ``pytest -m heavy`` runs them. The
+checks of the scenes themselves stay in the fast tier.
 """
 
 from __future__ import annotations
@@ -99,6 +103,7 @@ def planned(request, tmp_path_factory):
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 def test_clutter_scene_plans_complete_and_every_motion_clear(planned):
     name, code, plan, _ = planned
     assert code == 0 and plan["ok"] is True, plan["problems"]
@@ -110,6 +115,7 @@ def test_clutter_scene_plans_complete_and_every_motion_clear(planned):
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 def test_clutter_plan_passes_the_independent_check(planned):
     _, code, plan, report = planned
     assert code == 0
@@ -118,6 +124,7 @@ def test_clutter_plan_passes_the_independent_check(planned):
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 def test_clutter_plan_works_around_the_clutter(planned, capsys):
     name, code, plan, report = planned
     obstacle, _, near = CLUTTER[name]

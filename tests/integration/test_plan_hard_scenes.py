@@ -4,6 +4,9 @@ Both have more targets than the exact solver takes, so plan.json reports LKH-3's
 same edge costs as the reference (with the ``lkh`` extra). Every target of both has a
 configuration at least 10 mm clear in an exhaustive grid of its self-motion (the scenes' own
 comments); both must plan complete and pass the independent checker (``tests/independent``).
+
+Marked ``heavy``: the two plans take 2–3 minutes each on 2 cores, more than CI's 10 minutes can
+hold beside the rest, so the default ``pytest`` leaves them out; ``pytest -m heavy`` runs them.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ def planned(request, tmp_path_factory):
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 def test_hard_scene_plans_complete_and_passes_the_independent_check(planned):
     code, plan, out = planned
     assert code == 0 and plan["ok"], plan["problems"]
@@ -38,6 +42,7 @@ def test_hard_scene_plans_complete_and_passes_the_independent_check(planned):
 
 
 @pytest.mark.slow
+@pytest.mark.heavy
 def test_hard_scene_reports_the_lkh_reference(planned):
     _, plan, _ = planned
     tour = plan["tour"]

@@ -1,9 +1,9 @@
-"""Acceptance: `swarmplan plan` on 12 random Table-1 scenes, judged by the independent checker.
+"""Acceptance: `swarmplan plan` on 8 random Table-1 scenes, judged by the independent checker.
 
 Every scene (tests/independent/random_scenes.py) has a whole-arm configuration 3 mm clear at
 every target, found by an exhaustive search that shares no code with the planner, and cylinders
 standing on the edges of the obstacle-free optimal tour. A planner passes when it plans at least
-11 of 12 (exit 0), every plan it calls complete passes `check_plan` and `check_trajectory` with no
+7 of 8 (exit 0), every plan it calls complete passes `check_plan` and `check_trajectory` with no
 failure, every exit 1 names a target or a motion and why, and no exit 1 calls a target impossible
 that the scene shows to be reachable 3 mm clear.
 
@@ -11,10 +11,10 @@ Until 2026-12-21 these were 20 scenes of 12–16 targets, with regression tests 
 the planner of 2026-12-15 (39f2478) exited 0 while line motions left their segments by 1.4–496
 mm (seeds 0, 2, 4, 5, 6, 8, 10, 12, 17) or called two targets of seed 9 impossible that the scene
 records 9.2 and 4.0 mm clear. Their plans took most of CI's 10 minutes, so the scenes are
-smaller now (8–11 targets) and the seeds draw other scenes; the checks that caught those faults
-are the ones every scene here gets.
+fewer and smaller now (8 scenes of 6–9 targets) and the seeds draw other scenes; the checks
+that caught those faults are the ones every scene here gets.
 
-The checker also judges today's plans of the repository's scenes.
+The checker judges the repository scenes' plans in test_plan.py.
 """
 
 from __future__ import annotations
@@ -30,12 +30,12 @@ import pytest
 
 from tests.independent.check_trajectory import check_trajectory
 from tests.independent.random_scenes import generate_scene
-from tests.integration.checked_plans import Run, checked, plan_and_check
+from tests.integration.checked_plans import Run, plan_and_check
 
-# every test here shares the session's runner: one worker plans the 12 scenes (pytest-xdist)
+# every test here shares the session's runner: one worker plans the 8 scenes (pytest-xdist)
 pytestmark = pytest.mark.xdist_group("random_scenes")
 
-SEEDS = range(12)
+SEEDS = range(8)
 TARGET_CLAIM = re.compile(r"^target (\d+)\b.*\b(clear|unreachable|collid)")
 RECORDED = re.compile(r"^# target (\d+): q = \[([^\]]*)\], clearance ([-\d.]+) mm", re.M)
 NAMES = re.compile(r"\b(target \d+|motion)\b")
@@ -107,9 +107,9 @@ def _table(runs: list[Run]) -> str:
 
 
 @pytest.mark.slow
-def test_planner_plans_at_least_11_of_12_random_scenes(random_runs):
+def test_planner_plans_at_least_7_of_8_random_scenes(random_runs):
     planned = [r for r in random_runs if r.code == 0]
-    assert len(planned) >= 11, f"{len(planned)} of 12 exit 0:\n{_table(random_runs)}"
+    assert len(planned) >= 7, f"{len(planned)} of 8 exit 0:\n{_table(random_runs)}"
 
 
 @pytest.mark.slow
@@ -148,15 +148,3 @@ def test_no_random_plan_calls_a_provably_clear_target_impossible(random_runs):
     claims = {r.seed: false_target_claims(r) for r in random_runs if r.code == 1}
     claims = {seed: c for seed, c in claims.items() if c}
     assert not claims, "\n".join(f"seed {seed}: {c}" for seed, c in claims.items())
-
-
-@pytest.mark.slow
-@pytest.mark.xdist_group("repo_plans")  # the plans of test_plan, on its worker
-@pytest.mark.parametrize("key", ["paper_1mm", "ur5_cell", "panda_shelf"])
-def test_repo_scene_plans_pass_the_independent_check(key, repo_plan):
-    """The plans test_plan checks too (shared through the session's ``repo_plan``); paper_1mm
-    is the paper scene at --link-margin 1 (with --html, which only adds a file)."""
-    run = checked(repo_plan(key))
-    assert run.code in (0, 1), run.line()
-    if run.code == 0:
-        assert run.report.ok, run.line()

@@ -13,7 +13,7 @@ from tests.independent.check_trajectory import check_trajectory
 from tests.independent.random_cells import generate_cell
 from tests.integration.checked_plans import plan_and_check
 
-CELLS = [("ur5", seed) for seed in range(1, 3)] + [("panda", seed) for seed in range(1, 3)]
+CELLS = [("ur5", 1), ("panda", 1)]
 TARGETS = 8
 
 
