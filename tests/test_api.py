@@ -90,6 +90,7 @@ def test_the_readme_example_runs(tmp_path):
     assert (tmp_path / "out" / "ur5_table" / "plan.json").is_file()
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_python_dash_m_runs_the_command_line():
     import subprocess
     import sys

@@ -63,6 +63,7 @@ def test_summary_statistics(paper_problem):
     assert summary["std"] == pytest.approx(lengths.std(ddof=1))
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_study_writes_runs_summary_and_figures_then_resumes(tmp_path, capsys):
     out = tmp_path / "study"
     argv = ["study", PAPER, "--runs", "2", "--groups", "1,3", *FAST, "--out", str(out)]
@@ -170,6 +171,7 @@ def test_bad_study_options(tmp_path, capsys, flags, words):
     assert words in capsys.readouterr().err
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_dask_scheduler(tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(

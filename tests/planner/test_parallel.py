@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from swarmplan.commands import plan as plan_command
 from swarmplan.planner.configurations import parallel
@@ -12,6 +13,7 @@ from swarmplan.scene import load_scene
 from tests.helpers import SCENES
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_workers_give_the_same_sets():
     scene = load_scene(SCENES / "pillars24.toml")
     world, seeds = World.from_scene(scene), Seeds(run=3)
@@ -40,6 +42,7 @@ def _worker_filters() -> list:
     return [(f[0], f[2].__name__) for f in warnings.filters]
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_workers_take_the_parents_warning_policy():
     # the command line shows no library warning: neither may its worker processes
     import multiprocessing

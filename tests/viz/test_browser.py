@@ -203,6 +203,7 @@ def url_answers(url: str) -> bool:
 
 
 # -- tests ------------------------------------------------------------------------------------
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_static_html_page_shows_robot_and_obstacles(browser, tmp_path, paper_scene):
     from swarmplan.cli import main
     from swarmplan.viz import load_plan_replay
@@ -230,6 +231,7 @@ def test_static_html_page_shows_robot_and_obstacles(browser, tmp_path, paper_sce
     assert overlap < 0.5, f"the arm barely moved between t = 0 and t = {at_target_8:.2f} s"
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_live_server_page_shows_robot_and_obstacles(browser, tmp_path, paper_scene):
     from swarmplan.viz import Viewer, load_plan_replay, show_plan
 
@@ -241,6 +243,7 @@ def test_live_server_page_shows_robot_and_obstacles(browser, tmp_path, paper_sce
     assert_scene_colours(shown.pixels[2.0])
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_view_command_serves_until_terminated(browser, tmp_path, paper_scene):
     plan = write_fixture_plan(tmp_path)
     command = [sys.executable, "-m", "swarmplan.cli", "view", str(plan)]

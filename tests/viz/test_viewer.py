@@ -194,6 +194,7 @@ def test_keyframe_indices_keep_ends_and_targets():
 
 
 # -- server lifecycle ---------------------------------------------------------------------------
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_viewer_serves_on_loopback_and_stops(own_viewer):
     viewer = own_viewer
     assert viewer.url.startswith("http://127.0.0.1:")
@@ -207,6 +208,7 @@ def test_viewer_serves_on_loopback_and_stops(own_viewer):
     viewer.close()  # idempotent
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_two_viewers_get_different_ports():
     with Viewer.start() as a, Viewer.start() as b:
         assert a.url != b.url and a.zmq_url != b.zmq_url
@@ -230,6 +232,7 @@ def test_connect_to_running_server_and_to_nothing(viewer):
     assert time.monotonic() - start < 5
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_server_stops_when_its_parent_is_killed():
     code = (
         "from swarmplan.viz import Viewer\n"
@@ -487,6 +490,7 @@ def test_timed_plan_plays_in_real_time(viewer, tmp_path, speed, frames):
     assert thin.frames == 5 and thin.duration_s == pytest.approx(2.0 / speed)
 
 
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_view_prints_the_cycle_time_and_rejects_a_bad_speed(tmp_path, capsys):
     from swarmplan.cli import main
 
@@ -501,6 +505,7 @@ def test_view_prints_the_cycle_time_and_rejects_a_bad_speed(tmp_path, capsys):
 
 
 # -- the command ------------------------------------------------------------------------------
+@pytest.mark.slow  # more than 5 s (fast-tier durations, 2026-12-21)
 def test_view_command_writes_html(tmp_path, capsys):
     from swarmplan.cli import main
 
