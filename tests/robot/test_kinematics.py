@@ -120,6 +120,7 @@ def test_fk_batch_handles_prismatic_and_unaligned_axes():
     assert np.max(np.abs(robot.fk_batch(Q) - _pinocchio_positions(robot, Q))) < 1e-12
 
 
+@pytest.mark.slow  # about 5 s (fast-tier durations, 2026-12-21)
 def test_panda_fingers_are_locked_out_of_the_arm():
     robot = Robot.load("panda")
     assert robot.nq == 7

@@ -71,6 +71,7 @@ def test_paper_preset_result_is_consistent(paper_problem, paper_optimum, groups)
     assert r.info["ants"] == 120 and r.info["groups"] == groups and r.info["rho"] == 0.4
 
 
+@pytest.mark.slow  # about 5 s (fast-tier durations, 2026-12-21)
 def test_tuned_preset_finds_the_paper_optimum(paper_problem, paper_optimum):
     # Measured: 100 of 100 seeds reach the optimum, all within 50 iterations (docs/ordering.md).
     for seed in range(6):
