@@ -35,10 +35,10 @@ from swarmplan.robot import Robot
 
 MovementNorm = Literal["l1", "l2"]
 ClearanceFn = Callable[[np.ndarray], np.ndarray]
+"""Whole-arm clearance of configurations: ``Q (N, nq) -> (N,)`` [m] (negative: penetration)."""
 MarginTest = Callable[[np.ndarray], np.ndarray]
 """``keeps_margin(Q (N, nq)) -> (N,) bool``: True where a configuration keeps ``link_margin``
 (a collision test, no distance)."""
-"""Whole-arm clearance of configurations: ``Q (N, nq) -> (N,)`` [m] (negative: penetration)."""
 
 DEFAULT_TOLERANCE = 1e-9
 """Position tolerance that counts as reached [m] (1e-6 mm)."""

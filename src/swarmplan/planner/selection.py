@@ -169,12 +169,9 @@ class _Joins:
         (i, _), (j, _) = self.layers[k], self.layers[k + 1]
         book = self.book
         found: tuple[str, LineMotion | FreeMotion] | None = None
-        if i == START:
-            motion = book.free_motion(START, j, 0, b, shortened=False)
+        if START in (i, j):
+            motion = _free_join(book, i, j, a, b, shortened=False)
             found = None if motion is None else ("free", motion)
-        elif j == START:
-            motion = book.free_motion(START, i, 0, a, shortened=False)
-            found = None if motion is None else ("free", motion.reversed())
         elif i == j:
             if a == b:
                 found = ("stay", None)
@@ -189,7 +186,7 @@ class _Joins:
                 else:  # no line after all: a free motion, at the extra cost
                     self.extra[k][a, b] = FREE_ON_LINE_RAD
             if found is None:
-                motion = book.free_motion(i, j, a, b, shortened=False)
+                motion = _free_join(book, i, j, a, b, shortened=False)
                 found = None if motion is None else ("free", motion)
         self.checked[k][a, b] = True
         if found is None:
@@ -278,7 +275,8 @@ def _selection(joins: _Joins, order: list[int], path: list[int]) -> Selection:
             continue
         (i, _), (j, _) = joins.layers[k], joins.layers[k + 1]
         if kind == "free":  # the search only needed to know it exists: now the shortcut path
-            motion = _shortened(joins.book, i, j, a, b)
+            motion = _free_join(joins.book, i, j, a, b, shortened=True)
+            assert motion is not None  # the search found this join feasible
         legs.append(Leg(i, j, a if i != START else -1, b if j != START else -1, kind, motion))
     joins_used = range(len(path) - 1)
     movement = float(sum(joins.cost[k][path[k], path[k + 1]] for k in joins_used))
@@ -291,17 +289,20 @@ def _selection(joins: _Joins, order: list[int], path: list[int]) -> Selection:
     )
 
 
-def _shortened(book: EdgeBook, i: int, j: int, a: int, b: int) -> FreeMotion:
-    """The shortcut free motion of the join from config ``a`` of ``i`` to ``b`` of ``j``."""
+def _free_join(
+    book: EdgeBook, i: int, j: int, a: int, b: int, shortened: bool
+) -> FreeMotion | None:
+    """The free motion from config ``a`` of stop ``i`` to ``b`` of stop ``j``.
+
+    Either stop may be :data:`START`. With ``shortened=False`` it may be OMPL's raw path, which
+    is enough to know the join exists.
+    """
     if i == START:
-        motion = book.free_motion(START, j, 0, b)
-    elif j == START:
-        motion = book.free_motion(START, i, 0, a)
-        motion = None if motion is None else motion.reversed()
-    else:
-        motion = book.free_motion(i, j, a, b)
-    assert motion is not None  # the search found this join feasible
-    return motion
+        return book.free_motion(START, j, 0, b, shortened)
+    if j == START:
+        motion = book.free_motion(START, i, 0, a, shortened)
+        return None if motion is None else motion.reversed()
+    return book.free_motion(i, j, a, b, shortened)
 
 
 def greedy(
