@@ -69,6 +69,19 @@ from swarmplan.tour import TourProblem, TourResult, reference_length, solve_exac
 IMPROVE_ROUNDS = 1
 """Rounds of local improvement of the chosen configurations (see :func:`_improve`)."""
 
+CHAIN_RESCUE_SEEDS = 0
+"""Global (QPSO) rescue solves for a chain configuration that is not clear, in the sets method.
+
+Decision: the least-movement chain only *adds* candidates to sets that already hold clear
+configurations of every target, so a colliding chain configuration gets the local self-motion
+ascent alone (:func:`~swarmplan.planner.configurations.chain.rescue`) and is dropped if that
+does not clear it. The paper-preset QPSO rescue (``[plan] rescue_seeds``, 2 solves) cost 2.3 s
+a target and was 40 % of a random scene's selection stage; on the 8 random scenes of
+tests/integration and the paper (1 mm), ur5_cell and panda_shelf scenes, the chosen
+configurations, movement and cycle time were identical with and without it (2026-12-21).
+``[plan] rescue_seeds`` still governs the sets' own rescue and the single method's.
+"""
+
 
 def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers: int = 1) -> Plan:
     """Plan the scene end to end.
@@ -110,7 +123,9 @@ def _plan_sets(world: World, scene: Scene, seeds: Seeds, stages: Stages, workers
             world, scene, seeds, range(n), workers, lambda d, t: stages.step("configurations", d, t)
         )
     if any(not (sets[i].reached and sets[i].clear) for i in range(n)):
-        return plan_single(world, scene, seeds, stages)
+        # The single method's rescue starts from what the sets found (no second QPSO search).
+        found = {i: list(s.configurations) for i, s in sets.items() if s.reached}
+        return plan_single(world, scene, seeds, stages, rescue_cache=found)
     book = EdgeBook(world, scene.plan, seeds, sets)
     segment_optimum = None
     if world.exact_ok:
@@ -244,7 +259,7 @@ def _select(
     for order in orders.values():  # the paper's least-movement chain joins the sets
         chain = solve_in_order(world, scene.ik, seeds, order, stages)
         history[tuple(order)] = {step.index: step.result.history for step in chain.steps}
-        for step in rescue(world, settings.rescue_seeds, seeds, chain, rescued).steps:
+        for step in rescue(world, CHAIN_RESCUE_SEEDS, seeds, chain, rescued).steps:
             if step.result.reached:
                 chains.setdefault(step.index, []).append(step.result.q)
     book.add_configurations({t: np.array(Q) for t, Q in chains.items()})

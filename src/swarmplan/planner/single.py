@@ -33,7 +33,12 @@ SCREEN_SPACING = 5e-3
 
 
 def plan_single(
-    world: World, scene: Scene, seeds: Seeds, stages: Stages, notes: tuple[str, ...] = ()
+    world: World,
+    scene: Scene,
+    seeds: Seeds,
+    stages: Stages,
+    notes: tuple[str, ...] = (),
+    rescue_cache: RescueCache | None = None,
 ) -> Plan:
     """Plan with one configuration per target (see the module docstring).
 
@@ -43,11 +48,16 @@ def plan_single(
         seeds: The plan's seed tree.
         stages: Stage timings and progress.
         notes: Problems found before (added to the plan's own).
+        rescue_cache: Candidate configurations by target for the clearance rescue
+            (:func:`~swarmplan.planner.configurations.chain.rescue`): a target found here is
+            not searched again. The sets method's fallback passes its configuration sets
+            (each the clear configurations found, or the clearest one), so the chain picks the
+            clear candidate of least movement among them instead of running the rescue's QPSO.
     """
     settings, checker = scene.plan, world.checker
     segment_optimum = None
     arm_blocked: set[tuple[int, int]] = set()
-    rescue_cache: RescueCache = {}
+    rescue_cache = {} if rescue_cache is None else {i: list(q) for i, q in rescue_cache.items()}
     repair_notes: list[str] = []
     previous_blocked: set[tuple[int, int]] = set()
     verified_edges: set[tuple[int, int]] = set()  # edges the arm followed clear in screening

@@ -73,7 +73,7 @@ def rescue(
 
     Args:
         world: The cell.
-        rescue_seeds: ``[plan] rescue_seeds``: global solves per target.
+        rescue_seeds: Global solves per target (``[plan] rescue_seeds``; 0: the ascent alone).
         seeds: The plan's seed tree (stream ``("rescue", target, try)``).
         sequence: The chain's configurations.
         cache: Global candidates found so far, by target; updated in place.
@@ -88,7 +88,7 @@ def rescue(
             continue
         previous = steps[k - 1].result.q if k > 0 else world.start
         candidates = [improve_clearance(robot, step.result.q, clearance, margin)]
-        if not checker.check(candidates[0]).clear and step.index not in cache:
+        if rescue_seeds and step.index not in cache and not checker.check(candidates[0]).clear:
             problem = IKProblem.build(
                 robot,
                 world.targets[step.index],
