@@ -303,13 +303,15 @@ def motion_clear_fast(checker, waypoints: np.ndarray) -> tuple[bool, int]:
     (:meth:`~swarmplan.collision.arm.ArmChecker.clear_inflated`); an interval between two
     samples that both pass is proven (every point of it is within ``S / 2`` of travel of one of
     them), and only the others are sampled again at the next, finer step. Far from obstacles a
-    motion is proven with a few per cent of the samples. Where the finest level still fails, its
-    failing samples get the plain test (margins not inflated): one that fails it is a
-    configuration of the motion closer than the margins, so the motion is not clear, and its
-    segment is returned (a failing segment, not necessarily the first; profile: every motion
-    that reached the exact check on a random 15-target scene was in collision, 17 s of its
-    planning). Only where every sample passes does the exact check (:func:`motion_clear`)
-    decide, so a motion that only comes close is not rejected.
+    motion is proven with a few per cent of the samples. At every level the failing samples get
+    the plain test too (margins not inflated): one that fails it is a configuration of the
+    motion closer than the margins, so the motion is not clear, and its segment is returned at
+    once (a failing segment, not necessarily the first). A blocked motion is thus rejected at
+    the coarsest level that lands a sample in the obstacle, without the finer levels (profile,
+    2026-12-21: on five paper targets, where shortcutting tries many blocked edges, the order
+    and selection stages went from 5.5 and 6.0 s to 3.1 and 3.7 s, the same plan). Where the
+    finest level still has unproven intervals and every sample passes the plain test, the exact
+    check (:func:`motion_clear`) decides, so a motion that only comes close is not rejected.
 
     Args:
         checker: An :class:`~swarmplan.collision.arm.ArmChecker`.
@@ -327,7 +329,14 @@ def motion_clear_fast(checker, waypoints: np.ndarray) -> tuple[bool, int]:
             new = label[np.minimum(line + 1, len(P) - 1)]
             new[0] = label[0]
             sampled.append((Q, new))
-        ok = checker.clear_inflated(np.concatenate([Q for Q, _ in sampled]), level)
+        Q_all = np.concatenate([Q for Q, _ in sampled])
+        ok = checker.clear_inflated(Q_all, level)
+        failed = np.flatnonzero(~ok)
+        if failed.size:  # a failing sample that fails the plain margins too rejects at once
+            plain = checker.check_batch(Q_all[failed], distances=False).clear
+            if not plain.all():
+                labels = np.concatenate([label for _, label in sampled])
+                return False, int(labels[failed[np.argmin(plain)]])
         pieces, start = [], 0
         for Q, label in sampled:
             good = ok[start : start + len(Q)]
@@ -335,10 +344,6 @@ def motion_clear_fast(checker, waypoints: np.ndarray) -> tuple[bool, int]:
             pieces += _unproven_runs(Q, label, good)
         if not pieces:
             return True, -1
-    Q = np.concatenate([P for P, _ in pieces])
-    plain = checker.check_batch(Q, distances=False).clear
-    if not plain.all():
-        return False, int(np.concatenate([label for _, label in pieces])[np.argmin(plain)])
     check = motion_clear(checker, W)
     return check.clear, -1 if check.first_collision is None else check.first_collision.segment
 
