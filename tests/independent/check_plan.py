@@ -291,7 +291,7 @@ def _check_motion(
         Qc = Q[c0 : c0 + CHUNK]
         T = ctx.kin.link_poses(Qc)
         ee.append(T[:, ctx.ee_index, :3, 3] / ctx.s)
-        out = ctx.world.check(Qc, threshold, best, link_poses=T)
+        out = ctx.world.check(Qc, threshold, best, link_poses=T, step=MAX_STEP_M)
         below += [(c0 + n, g, o, d) for n, g, o, d in out.below]
         self_hits += [(c0 + n, p) for n, p in out.self_hits]
         if out.min_distance < best:

@@ -221,6 +221,39 @@ def test_dense_samples_bound_the_point_motion():
     assert np.min(np.abs(Q[:, 0])) < 1e-3
 
 
+@pytest.mark.parametrize("margin_above_min", [0.0, 0.004])
+def test_lipschitz_pass_equals_the_exhaustive_one(margin_above_min):
+    """``ArmWorld.check(..., step=)`` (rows skipped by Lipschitz bounds) gives the same rows
+    below the threshold, the same minimum and where it is, as the pass that computes every
+    pair the sphere bounds leave: the UR5's meshes sweeping past a post."""
+    from tests.independent.scene_file import Obstacle
+    from tests.independent.transforms import make_transform
+
+    model, _ = _urdf_of("ur5")
+    joints = [j.name for j in model.ordered_joints() if j.type != "fixed"]
+    kin = Kinematics(model, joints)
+    post = Obstacle("post", "cylinder", make_transform(None, [0.52, 0.1, 0.3]), 0.05, 0.6)
+    world = ArmWorld(kin, [post])
+    W = np.deg2rad(
+        [[0, -90, 60, -60, -90, 0], [60, -70, 80, -90, -90, 30], [100, -60, 40, 0, 0, 0]]
+    )
+    step = 2e-3  # coarse rows keep the exhaustive pass short; the bound is scale-free
+    Q, _, _ = dense_samples(W, kin.levers(), step)
+    exhaustive = world.check(Q, threshold=-np.inf, known_min=np.inf)
+    # the arm passes ~10 mm from the post: distances stay positive, so rows get skipped
+    assert 0.005 < exhaustive.min_distance < 0.02 and len(Q) > 300
+    threshold = exhaustive.min_distance + margin_above_min
+    full = world.check(Q, threshold)
+    fast = world.check(Q, threshold, step=step)
+    assert len(full.below) == len(fast.below) > (0 if margin_above_min else -1)
+    assert sorted(full.below) == fast.below
+    assert fast.min_distance == full.min_distance == exhaustive.min_distance
+    assert fast.min_at == full.min_at
+    # with a minimum already known from earlier rows, only smaller ones need be exact
+    known = exhaustive.min_distance + 0.01
+    assert world.check(Q, -1.0, known, step=step).min_distance == exhaustive.min_distance
+
+
 # ---- hand-built plans --------------------------------------------------------------------
 
 WRIST = np.deg2rad([-30.0, -30.0])

@@ -30,6 +30,14 @@ class SampleCheck:
     """(sample, self pair index) of every touching pair of non-adjacent geometries."""
 
 
+LIPSCHITZ_STRIDES = (64, 8, 1)
+"""Row strides of the coarse-to-fine visit of a pair's rows (see ``ArmWorld._obstacle_pass``)."""
+
+LIPSCHITZ_SLACK = 1e-9
+"""Subtracted from a Lipschitz bound before it skips a row [m] (coal's distances are exact to
+~1e-11 m with the checker's GJK tolerance)."""
+
+
 def _shape_args(x) -> dict:
     return {
         "radius": x.radius,
@@ -175,12 +183,97 @@ class ArmWorld:
         threshold: float,
         known_min: float = np.inf,
         link_poses: np.ndarray | None = None,
+        step: float | None = None,
     ) -> SampleCheck:
         """Exact distances of every pair that may be below ``threshold`` [m], the exact minimum
-        whenever it is below ``known_min``, and every self-collision."""
+        whenever it is below ``known_min``, and every self-collision.
+
+        ``step`` [m]: when given, no point of the arm moves more than this between two
+        consecutive rows of ``Q`` (the dense samples of a motion), so a link–obstacle distance
+        changes by at most ``step`` from one row to the next; see :meth:`_obstacle_pass`."""
         GP = self.geometry_poses(Q, link_poses)
         lower, _ = self.obstacle_bounds(GP)
         out = SampleCheck()
+        if step is not None:
+            self._obstacle_pass(GP, lower, threshold, known_min, step, out)
+        else:
+            self._obstacle_pass_unordered(GP, lower, threshold, known_min, out)
+        for n, p in self._self_candidates(GP):
+            if self.self_touch(GP[n], p):
+                out.self_hits.append((n, p))
+        return out
+
+    def _obstacle_pass(
+        self,
+        GP: np.ndarray,
+        lower: np.ndarray,
+        threshold: float,
+        known_min: float,
+        step: float,
+        out: SampleCheck,
+    ) -> None:
+        """The link–obstacle part of :meth:`check` on rows at most ``step`` apart.
+
+        A link–obstacle separation distance is 1-Lipschitz in the links' motion, so an exact
+        distance ``d(m)`` bounds every other row of the pair: ``d(n) ≥ d(m) − |n − m|·step``.
+        Per (geometry, obstacle) pair, rows are visited coarse to fine (every
+        :data:`LIPSCHITZ_STRIDES` row, then finer, then all): a row is computed only when
+        its sphere bound and the Lipschitz bounds of the computed rows beside it are all
+        below ``cut = max(threshold, best)`` (best: the smallest distance known). A skipped row
+        is neither below the threshold nor a new minimum, and ``cut`` only shrinks, so every
+        skip stays valid; the last level considers every row. Pairs go in increasing order of
+        their smallest sphere bound, so the minimum is found early. Lipschitz bounds are only
+        used while ``cut > 0`` (coal's penetration depths need not be Lipschitz).
+        """
+        n_obstacles = lower.shape[2]
+        best = float(known_min)
+        pair_lower = lower.min(axis=0)
+        for flat in np.argsort(pair_lower, axis=None).tolist():
+            g, o = divmod(flat, n_obstacles)
+            if pair_lower[g, o] >= max(threshold, best):
+                break  # so are all later pairs
+            rows_all = np.flatnonzero(lower[:, g, o] < max(threshold, best))
+            done_rows = np.zeros(0, dtype=int)
+            done_d = np.zeros(0)
+            for stride in LIPSCHITZ_STRIDES:
+                cut = max(threshold, best)
+                rows = rows_all[rows_all % stride == 0] if stride > 1 else rows_all
+                rows = rows[~np.isin(rows, done_rows)]
+                bound = lower[rows, g, o]
+                if cut > 0 and len(done_rows):
+                    k = np.searchsorted(done_rows, rows)
+                    left = k > 0
+                    km = k[left] - 1
+                    lip = done_d[km] - (rows[left] - done_rows[km]) * step - LIPSCHITZ_SLACK
+                    bound[left] = np.maximum(bound[left], lip)
+                    right = k < len(done_rows)
+                    kr = k[right]
+                    lip = done_d[kr] - (done_rows[kr] - rows[right]) * step - LIPSCHITZ_SLACK
+                    bound[right] = np.maximum(bound[right], lip)
+                need = rows[bound < cut]
+                found = np.empty(len(need))
+                for i, n in enumerate(need.tolist()):
+                    d = self.pair_distance(GP[n], g, o)
+                    found[i] = d
+                    if d < threshold:
+                        out.below.append((n, g, o, d))
+                    if d < out.min_distance:
+                        out.min_distance, out.min_at = d, (n, g, o)
+                    best = min(best, d)
+                order = np.argsort(np.concatenate([done_rows, need]), kind="stable")
+                done_rows = np.concatenate([done_rows, need])[order]
+                done_d = np.concatenate([done_d, found])[order]
+        out.below.sort()
+
+    def _obstacle_pass_unordered(
+        self,
+        GP: np.ndarray,
+        lower: np.ndarray,
+        threshold: float,
+        known_min: float,
+        out: SampleCheck,
+    ) -> None:
+        """The link–obstacle part of :meth:`check` on rows in no particular order."""
         for n, g, o in np.argwhere(lower < threshold):
             d = self.pair_distance(GP[n], g, o)
             if d < threshold:
@@ -197,10 +290,6 @@ class ArmWorld:
             if d < out.min_distance:
                 out.min_distance, out.min_at = d, (int(n), int(g), int(o))
                 best = min(best, d)
-        for n, p in self._self_candidates(GP):
-            if self.self_touch(GP[n], p):
-                out.self_hits.append((n, p))
-        return out
 
     def configs_clear(
         self,
