@@ -164,6 +164,12 @@ def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
             ) from None
         try:
             client = Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S)
+        except ValueError as exc:  # an address Dask cannot parse (no protocol, no port, ...)
+            raise InputError(
+                f"not a Dask scheduler address: {args.scheduler!r} ({exc}); "
+                "give one like tcp://host:8786",
+                field="--scheduler",
+            ) from None
         except OSError as exc:
             raise InputError(
                 f"cannot reach the Dask scheduler {args.scheduler!r}: {exc}", field="--scheduler"

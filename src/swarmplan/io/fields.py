@@ -38,6 +38,8 @@ below where squared distances lose their precision."""
 def _describe(value: Any) -> str:
     if isinstance(value, bool):
         return f"a boolean ({str(value).lower()})"
+    if isinstance(value, int) and abs(value) > MAX_INTEGER:
+        return f"an integer of {_digits(value)} digits"
     if isinstance(value, (int, float)):
         return f"{value!r}"
     if isinstance(value, str):
@@ -47,6 +49,14 @@ def _describe(value: Any) -> str:
     if isinstance(value, dict):
         return "a table"
     return type(value).__name__
+
+
+def _digits(value: int) -> str:
+    """How many decimal digits an integer has (``str`` refuses over 4300: Python's limit)."""
+    bits = abs(value).bit_length()
+    if bits < 14000:  # under 4300 digits
+        return str(len(str(abs(value))))
+    return f"about {int(bits * math.log10(2)) + 1}"
 
 
 def _is_number(value: Any) -> bool:
@@ -82,6 +92,10 @@ def read_toml(path: Path, error: type[SceneError] = SceneError) -> dict[str, Any
         raise error(f"TOML syntax error: {exc}", file=where) from None
     except RecursionError:
         raise error("TOML syntax error: values nested too deeply", file=where) from None
+    except ValueError as exc:  # Python's limit on integer digits (sys.get_int_max_str_digits)
+        raise error(
+            f"TOML value error: {exc}; write the number with fewer digits", file=where
+        ) from None
 
 
 class Fields:
@@ -175,6 +189,10 @@ class Fields:
         value = self.raw(key, default)
         if not isinstance(value, str):
             raise self.fail(key, f"expected a string, got {_describe(value)}", choices)
+        control = next((k for k, c in enumerate(value) if ord(c) < 32 or ord(c) == 127), None)
+        if control is not None:  # names become URDF/XML names, file names and page text
+            code = f"U+{ord(value[control]):04X}"
+            raise self.fail(key, f"contains a control character ({code} at {control}); remove it")
         if choices is not None and value not in choices:
             raise self.fail(key, f"unknown value {value!r}", choices)
         return value
@@ -218,8 +236,9 @@ class Fields:
         if not _is_number(value):
             raise self.fail(key, f"expected a number, got {_describe(value)}")
         if isinstance(value, int) and abs(value) > MAX_INTEGER:  # float(value) would overflow
-            digits = len(str(abs(value)))
-            raise self.fail(key, f"expected a number of at most 19 digits, got one of {digits}")
+            raise self.fail(
+                key, f"expected a number of at most 19 digits, got one of {_digits(value)}"
+            )
         if not math.isfinite(value):
             raise self.fail(key, f"expected a finite number, got {value!r}")
         if positive and value <= 0:

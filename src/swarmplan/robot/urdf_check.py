@@ -56,6 +56,7 @@ def inspect_text(text: bytes | str, file: str) -> UrdfFacts:
         raise RobotError(
             f"not a URDF: the root element is <{root.tag}>, a URDF's is <robot>", file=file
         )
+    _check_numbers(root, file)
     mimic, moving = {}, []
     for joint in root.iter("joint"):
         name = joint.get("name", "?")
@@ -83,6 +84,41 @@ def inspect_text(text: bytes | str, file: str) -> UrdfFacts:
         if element is not None:
             mimic[name] = element.get("joint", "?")
     return UrdfFacts(mimic, tuple(moving))
+
+
+NUMBER_ATTRIBUTES = {
+    "origin": (("xyz", 3), ("rpy", 3)),
+    "box": (("size", 3),),
+    "cylinder": (("radius", 1), ("length", 1)),
+    "sphere": (("radius", 1),),
+    "capsule": (("radius", 1), ("length", 1)),
+    "mesh": (("scale", 3),),
+}
+"""Element → (attribute, count) of the numbers placements and shapes are made of."""
+
+
+def _check_numbers(root: ET.Element, file: str) -> None:
+    """Refuse a placement or shape size that is not finite numbers (NaN, inf, text).
+
+    A collision origin of NaN would place a link nowhere, and no check would ever see it.
+    """
+    for owner in (*root.iter("link"), *root.iter("joint")):
+        for element in owner.iter():
+            for attribute, count in NUMBER_ATTRIBUTES.get(element.tag, ()):
+                text = element.get(attribute)
+                if text is None:
+                    continue
+                try:
+                    values = [float(v) for v in text.split()]
+                except ValueError:
+                    values = []
+                if len(values) != count or not all(np.isfinite(values)):
+                    plural = "s" if count > 1 else ""
+                    raise RobotError(
+                        f"{owner.tag} {owner.get('name', '?')!r}: <{element.tag} "
+                        f"{attribute}={text!r}> is not {count} finite number{plural}",
+                        file=file,
+                    )
 
 
 def inspect_urdf(path: str | Path) -> UrdfFacts:

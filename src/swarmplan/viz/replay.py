@@ -187,6 +187,11 @@ def load_plan_replay(path: str | Path) -> PlanReplay:
     return replace(replay, trajectory=trajectory, cycle_time_s=cycle)
 
 
+MAX_TRAJECTORY_BYTES = 256 * 2**20
+"""Largest trajectory.csv the viewer reads [bytes] (an hour at 250 Hz of a 7-joint arm is ~100
+MB; numpy's reader needs a few times the file in memory)."""
+
+
 def _read_trajectory(
     fields: Fields, path: Path, joints: list[str], factors: np.ndarray
 ) -> tuple[tuple[np.ndarray, np.ndarray], float] | None:
@@ -201,6 +206,13 @@ def _read_trajectory(
     csv_path = section.path_value("file", path.parent, "trajectory.csv")
     if not csv_path.is_file():
         return None
+    size = csv_path.stat().st_size
+    if size > MAX_TRAJECTORY_BYTES:
+        raise section.fail(
+            "file",
+            f"{csv_path} is {size / 2**20:.0f} MiB, more than the viewer reads "
+            f"({MAX_TRAJECTORY_BYTES / 2**20:.0f} MiB); view the plan without it (move it away)",
+        )
     try:
         with csv_path.open(encoding="utf-8") as f:
             header = f.readline().strip().split(",")
@@ -216,8 +228,14 @@ def _read_trajectory(
     t = data[:, header.index("t_s")] if "t_s" in header else None
     if t is None or len(t) < 2 or not np.all(np.diff(t) > 0):
         raise section.fail("file", f"{csv_path}: expected increasing times in column t_s")
+    if not np.all(np.isfinite(data)):
+        row, column = np.argwhere(~np.isfinite(data))[0]
+        raise section.fail(
+            "file", f"{csv_path}: row {row + 1} has {data[row, column]} in column {header[column]}"
+        )
+    q = data[:, columns]
     cycle = section.number("cycle_time_s", float(t[-1]), minimum=0.0)
-    return (t, data[:, columns] * factors), cycle
+    return (t, q * factors), cycle
 
 
 def show_plan(

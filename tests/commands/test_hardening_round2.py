@@ -1,0 +1,123 @@
+"""Issue 17 (hardening, round 2): the cases of the campaign fixed so far, each one line, exit 2.
+
+Each test names the case it covers; the scenes are the small valid scene of the round-1 tests
+(tests/commands/small_scene.py) with one thing changed.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tests.commands.small_scene import write_scene
+from tests.commands.test_hardening import assert_one_line, run_cli, strict_loads
+from tests.helpers import ROBOTS
+
+
+@pytest.mark.parametrize(
+    ("literal", "fragment"),
+    [
+        ("1" * 5000, "TOML value error: Exceeds the limit (4300 digits)"),  # Python refuses it
+        ("0x" + "f" * 5000, "link_margin: expected a number of at most 19 digits, got one of"),
+    ],
+)
+def test_an_integer_of_5000_digits_is_one_line(tmp_path, capsys, literal, fragment):
+    text = write_scene(tmp_path).read_text() + f"\n[collision]\nlink_margin = {literal}\n"
+    scene = write_scene(tmp_path, text=text)
+    code, _, err = run_cli(capsys, ["check", scene])
+    assert code == 2
+    assert_one_line(err, "scene.toml", fragment, "digits")
+
+
+def test_a_nul_byte_in_a_dh_robot_name_is_one_line(tmp_path, capsys):
+    table = (ROBOTS / "table1_arm.toml").read_text()
+    table = table.replace('name = "table1_arm"', 'name = "arm\\u0000x"', 1)
+    assert "\\u0000" in table
+    (tmp_path / "arm.toml").write_text(table)
+    robot = {"dh": str(tmp_path / "arm.toml"), "ee_frame": "tool", "start": [0, 30, -30, -45, 0]}
+    scene = write_scene(tmp_path, lambda d: d.update(robot=robot))
+    code, _, err = run_cli(capsys, ["check", scene])
+    assert code == 2
+    assert_one_line(err, "arm.toml", "name", "control character (U+0000 at 3)")
+
+
+def test_a_control_character_in_any_scene_string_is_one_line(tmp_path, capsys):
+    text = write_scene(tmp_path).read_text()
+    assert 'name = "three"' in text
+    scene = write_scene(tmp_path, text=text.replace('name = "three"', 'name = "cell\\u0007"'))
+    code, _, err = run_cli(capsys, ["check", scene])
+    assert code == 2
+    assert_one_line(err, "scene.toml", "name: contains a control character (U+0007 at 4)")
+
+
+def test_a_nonsense_dask_scheduler_is_one_line(tmp_path, capsys):
+    pytest.importorskip("distributed")
+    scene = write_scene(tmp_path)
+    argv = ["study", scene, "--runs", "2", "--iterations", "2", "--ants", "2"]
+    code, _, err = run_cli(capsys, [*argv, "--out", tmp_path / "s", "--scheduler", "nonsense"])
+    assert code == 2
+    assert_one_line(err, "--scheduler", "not a Dask scheduler address", "tcp://host:8786")
+
+
+@pytest.mark.parametrize("origin", ['xyz="nan 0 0"', 'rpy="0 inf 0"', 'xyz="0 0"'])
+def test_a_urdf_collision_origin_that_is_not_finite_is_one_line(tmp_path, capsys, origin):
+    urdf = (ROBOTS / "table1_arm.urdf").read_text()
+    start = urdf.index("<collision")
+    at = urdf.index("<origin ", start) + len("<origin ")
+    end = urdf.index("/>", at)
+    broken = urdf[:at] + origin + " " + urdf[end:]
+    (tmp_path / "arm.urdf").write_text(broken)
+    scene = write_scene(tmp_path, lambda d: d["robot"].update(urdf=str(tmp_path / "arm.urdf")))
+    code, _, err = run_cli(capsys, ["check", scene])
+    assert code == 2
+    assert_one_line(err, "arm.urdf", "link '", "<origin", "finite number")
+
+
+@pytest.fixture(scope="module")
+def one_target_plan_files(tmp_path_factory):
+    from swarmplan.planner import plan
+    from swarmplan.planner.report.plan_json import write_plan
+    from swarmplan.scene import load_scene
+
+    folder = tmp_path_factory.mktemp("plan")
+    scene = write_scene(folder, lambda d: d["targets"].update(points=[[400, 0, 60]]))
+    return write_plan(plan(load_scene(scene), seed=0), folder / "out")
+
+
+def _copy_beside(files: dict, name: str):
+    """A folder beside the plan's own (its scene_file, ../scene.toml, still resolves)."""
+    out = files["plan"].parent.parent / name
+    out.mkdir()
+    return out
+
+
+def test_view_refuses_a_trajectory_with_nan_joint_values(capsys, one_target_plan_files):
+    out = _copy_beside(one_target_plan_files, "nan")
+    lines = one_target_plan_files["trajectory"].read_text().splitlines()
+    assert len(lines) > 3
+    column = lines[0].split(",").index("q_joint2_deg")
+    cells = lines[2].split(",")
+    cells[column] = "nan"  # joint2 in the second row
+    lines[2] = ",".join(cells)
+    (out / "trajectory.csv").write_text("\n".join(lines) + "\n")
+    doc = strict_loads(one_target_plan_files["plan"].read_text())
+    (out / "plan.json").write_text(json.dumps(doc))
+    code, _, err = run_cli(capsys, ["view", out / "plan.json", "--no-wait"])
+    assert code == 2
+    assert_one_line(err, "trajectory.csv: row 2 has nan in column q_joint2_deg")
+
+
+def test_view_refuses_a_trajectory_file_over_its_size_bound(
+    capsys, one_target_plan_files, monkeypatch
+):
+    import swarmplan.viz.replay as replay
+
+    out = _copy_beside(one_target_plan_files, "big")
+    text = one_target_plan_files["trajectory"].read_text()
+    (out / "trajectory.csv").write_text(text)
+    (out / "plan.json").write_text(one_target_plan_files["plan"].read_text())
+    monkeypatch.setattr(replay, "MAX_TRAJECTORY_BYTES", len(text) - 1)
+    code, _, err = run_cli(capsys, ["view", out / "plan.json", "--no-wait"])
+    assert code == 2
+    assert_one_line(err, "trajectory.csv is", "more than the viewer reads")
