@@ -121,3 +121,23 @@ def test_view_refuses_a_trajectory_file_over_its_size_bound(
     code, _, err = run_cli(capsys, ["view", out / "plan.json", "--no-wait"])
     assert code == 2
     assert_one_line(err, "trajectory.csv is", "more than the viewer reads")
+
+
+def test_a_flat_link_mesh_is_checked_as_a_mesh_not_a_crash(tmp_path, capsys):
+    """A URDF link whose collision mesh is one flat plate: qhull cannot build its hull (coal
+    died with signal 11); the plate is checked as the mesh itself."""
+    import trimesh
+
+    plate = trimesh.Trimesh(
+        vertices=[[0, 0, 0], [0.05, 0, 0], [0.05, 0.05, 0], [0, 0.05, 0]],
+        faces=[[0, 1, 2], [0, 2, 3]],
+    )
+    plate.export(tmp_path / "plate.stl")
+    urdf = (ROBOTS / "table1_arm.urdf").read_text()
+    start = urdf.index("<cylinder", urdf.index('<collision name="base">'))
+    end = urdf.index("/>", start) + 2
+    (tmp_path / "arm.urdf").write_text(urdf[:start] + '<mesh filename="plate.stl"/>' + urdf[end:])
+    scene = write_scene(tmp_path, lambda d: d["robot"].update(urdf=str(tmp_path / "arm.urdf")))
+    code, out, err = run_cli(capsys, ["collide", scene, "--json"])
+    assert code in (0, 1), err
+    assert strict_loads(out)

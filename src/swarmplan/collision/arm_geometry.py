@@ -13,6 +13,7 @@ import warnings
 from collections.abc import Sequence
 
 import coal
+import numpy as np
 import pinocchio as pin
 
 from swarmplan.collision.obstacles import CoalObstacle
@@ -32,18 +33,34 @@ def convex_hull(mesh: coal.BVHModelBase) -> coal.ConvexBase:
     return copy.convex
 
 
+FLAT_RATIO = 1e-9
+"""A mesh whose thinnest extent (smallest singular value of its centred vertices) is below this
+fraction of its largest is flat: qhull cannot build its hull (coal crashes with signal 11)."""
+
+
+def is_flat(mesh: coal.BVHModelBase) -> bool:
+    """Whether a BVH mesh's vertices lie in a plane or on a line (or it has fewer than 4)."""
+    vertices = np.asarray(mesh.vertices(), dtype=float)
+    if len(vertices) < 4:
+        return True
+    spread = np.linalg.svd(vertices - vertices.mean(axis=0), compute_uv=False)
+    return bool(spread[-1] <= FLAT_RATIO * max(spread[0], 1e-300))
+
+
 def robot_geometry(robot, convex_hulls: bool) -> pin.GeometryModel:
     """A copy of the robot's collision geometry without collision pairs.
 
     Args:
         robot: The robot (``robot.collision_model`` is never mutated).
-        convex_hulls: Replace every BVH mesh by its :func:`convex_hull` on the copy.
+        convex_hulls: Replace every BVH mesh by its :func:`convex_hull` on the copy (a flat
+            mesh, :func:`is_flat`, stays a mesh).
     """
     gm = robot.collision_model.copy()
     gm.removeAllCollisionPairs()
     if convex_hulls:
         for g in gm.geometryObjects:
-            if isinstance(g.geometry, coal.BVHModelBase):
+            # a flat mesh (a plate, a single face) has no hull: it is checked as the mesh itself
+            if isinstance(g.geometry, coal.BVHModelBase) and not is_flat(g.geometry):
                 g.geometry = convex_hull(g.geometry)
     return gm
 
