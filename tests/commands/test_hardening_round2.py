@@ -141,3 +141,20 @@ def test_a_flat_link_mesh_is_checked_as_a_mesh_not_a_crash(tmp_path, capsys):
     code, out, err = run_cli(capsys, ["collide", scene, "--json"])
     assert code in (0, 1), err
     assert strict_loads(out)
+
+
+def test_a_forged_study_record_is_dropped_and_counted(tmp_path, capsys):
+    """A record whose length its own order does not have (here: below the exact optimum of
+    the three targets) is run again, not taken as the study's best; stderr counts it."""
+    from tests.commands.test_hardening import study_argv
+
+    scene, out = write_scene(tmp_path), tmp_path / "study"
+    out.mkdir()
+    forged = {"groups": 1, "run": 0, "seed": 1, "length": 1.0, "order": [0, 2, 1]}
+    forged |= {"history": [2.0, 1.0], "best_iteration": 1, "time_s": 0.1, "rho": 0.4}
+    (out / "runs.jsonl").write_text(json.dumps({**forged, "zeta": None}) + "\n")
+    code, _, err = run_cli(capsys, [*study_argv(scene, out), "--workers", "1", "--out", out])
+    assert code == 0
+    assert "dropped 1 invalid record" in err
+    summary = strict_loads((out / "summary.json").read_text())
+    assert summary["groups"]["1"]["best"] == pytest.approx(458.43734299920504)  # the perimeter

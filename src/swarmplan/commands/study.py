@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import json
 import stat
+import sys
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
@@ -106,13 +107,18 @@ def _parse_groups(text: str) -> list[int]:
     return groups
 
 
-def _read_runs(path: Path, scale: float, n_targets: int, first: int) -> tuple[list[RunRecord], int]:
+RECORD_LENGTH_RTOL = 1e-9
+"""A record's length must equal its order's length on the scene to this relative tolerance."""
+
+
+def _read_runs(path: Path, scale: float, problem: TourProblem) -> tuple[list[RunRecord], int]:
     """Records already in ``runs.jsonl``, and how many lines were dropped.
 
     A line that is not UTF-8, not JSON, or not a valid run of this study (a torn last line,
-    an empty history, an order that is not a tour of the scene's targets) is dropped, and
-    its run is done again; the file is then rewritten without it (atomically), so that
-    appending keeps it valid JSON lines. A run recorded twice keeps its first record.
+    an empty history, an order that is not a tour of the scene's targets, a length that is not
+    its order's length on this scene within :data:`RECORD_LENGTH_RTOL`) is dropped, and its
+    run is done again; the file is then rewritten without it (atomically), so that appending
+    keeps it valid JSON lines. A run recorded twice keeps its first record.
     """
     if not path.exists():
         return [], 0
@@ -124,9 +130,15 @@ def _read_runs(path: Path, scale: float, n_targets: int, first: int) -> tuple[li
         if not raw.strip():
             continue
         try:
-            record = RunRecord.from_json(json.loads(raw.decode("utf-8")), scale, n_targets, first)
+            record = RunRecord.from_json(
+                json.loads(raw.decode("utf-8")), scale, problem.n, problem.first
+            )
         except (ValueError, KeyError, TypeError, RecursionError):  # UnicodeDecodeError too
             bad += 1
+            continue
+        actual = problem.tour_length(record.order)
+        if not abs(actual - record.length) <= RECORD_LENGTH_RTOL * max(actual, record.length):
+            bad += 1  # a length its own order does not have (a forged or foreign record)
             continue
         records.setdefault(record.key, record)
     if bad:
@@ -203,7 +215,13 @@ def run(args: argparse.Namespace) -> int:
     runs_path = out / RUNS_FILE
     specs = study_specs(settings, groups, args.runs, args.seed, args.random_params)
     wanted = {spec.key for spec in specs}
-    found, _ = _read_runs(runs_path, scene.scale, problem.n, problem.first)
+    found, dropped = _read_runs(runs_path, scene.scale, problem)
+    if dropped:
+        print(
+            f"swarmplan study: dropped {dropped} invalid record{'s' if dropped > 1 else ''} "
+            f"of {runs_path} (run again)",
+            file=sys.stderr,
+        )
     done = {r.key: r for r in found if r.key in wanted}
     pending = [spec for spec in specs if spec.key not in done]
     start = time.perf_counter()
