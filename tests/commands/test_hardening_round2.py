@@ -158,3 +158,34 @@ def test_a_forged_study_record_is_dropped_and_counted(tmp_path, capsys):
     assert "dropped 1 invalid record" in err
     summary = strict_loads((out / "summary.json").read_text())
     assert summary["groups"]["1"]["best"] == pytest.approx(458.43734299920504)  # the perimeter
+
+
+@pytest.mark.parametrize("kind", ["fifo", "folder"])
+def test_an_output_that_is_not_a_regular_file_is_refused_not_replaced(tmp_path, capsys, kind):
+    import os
+    import stat
+
+    target = tmp_path / "target"
+    os.mkfifo(target) if kind == "fifo" else target.mkdir()
+    code, _, err = run_cli(capsys, ["urdf", ROBOTS / "table1_arm.toml", "-o", target])
+    assert code == 2
+    assert_one_line(err, str(target), "give the path of a file to write")
+    mode = os.lstat(target).st_mode
+    assert stat.S_ISFIFO(mode) if kind == "fifo" else stat.S_ISDIR(mode)
+    assert [p.name for p in tmp_path.iterdir()] == ["target"]  # no temporary file left
+
+
+def test_plan_never_writes_through_a_link_planted_in_the_out_folder(tmp_path, capsys):
+    """Dangling links named like the write probe and the old fixed-name temporary figure,
+    pointing outside the out folder: the plan writes its files, and nothing appears outside."""
+    scene = write_scene(tmp_path, lambda d: d["targets"].update(points=[[400, 0, 60]]))
+    out, outside = tmp_path / "out", tmp_path / "outside"
+    out.mkdir()
+    outside.mkdir()
+    for name in (".write_test", ".trajectory.tmp.png", "plan.json"):
+        (out / name).symlink_to(outside / name)
+    code, _, err = run_cli(capsys, ["plan", scene, "--out", out])
+    assert code == 0, err
+    assert list(outside.iterdir()) == []
+    assert (out / "plan.json").is_file() and not (out / "plan.json").is_symlink()
+    assert strict_loads((out / "plan.json").read_text())["ok"] is True

@@ -9,7 +9,9 @@ plan can be inspected (``plan.json`` has ``"ok": false`` and its ``problems``).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import tempfile
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -154,8 +156,10 @@ def _writable_out_dir(args: argparse.Namespace, scene: Scene) -> Path:
     out = Path(args.out) if args.out else default_out_dir(scene)
     try:
         out.mkdir(parents=True, exist_ok=True)
-        (out / ".write_test").touch()
-        (out / ".write_test").unlink()
+        # a new file of a fresh name (O_EXCL: never through a link planted in the folder)
+        fd, probe = tempfile.mkstemp(prefix=".write_test.", dir=out)
+        os.close(fd)
+        os.unlink(probe)
     except OSError as exc:
         raise InputError(
             f"cannot write the output folder {out}: {exc.strerror}", field="--out"

@@ -13,6 +13,7 @@ presence means the whole set is complete. A failure names the file it was writin
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import stat
 import tempfile
@@ -87,6 +88,24 @@ def _temporary(path: Path) -> Path:
     return Path(name)
 
 
+def _refuse_special(path: Path) -> None:
+    """Refuse to replace a device, FIFO, socket or folder with a file.
+
+    ``-o /dev/null`` run as root would otherwise replace the system's /dev/null. A symbolic
+    link is replaced, never followed.
+    """
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise _named(exc, path) from None
+    if stat.S_ISREG(mode) or stat.S_ISLNK(mode):
+        return
+    kind = "a folder" if stat.S_ISDIR(mode) else "not a regular file (a device, FIFO or socket)"
+    raise OSError(errno.EEXIST, f"is {kind}; give the path of a file to write", str(path))
+
+
 def stage(path: Path, write: Callable[[Path], None]) -> Path:
     """Write ``path``'s new content to a temporary file beside it with ``write(tmp)``.
 
@@ -94,8 +113,10 @@ def stage(path: Path, write: Callable[[Path], None]) -> Path:
         The temporary file (rename it with :func:`os.replace`, or delete it).
 
     Raises:
-        OSError: Naming ``path`` when the write fails (the temporary file is removed).
+        OSError: Naming ``path`` when the write fails (the temporary file is removed), or
+            when ``path`` is a device, FIFO, socket or folder.
     """
+    _refuse_special(path)
     try:
         tmp = _temporary(path)
     except OSError as exc:

@@ -332,6 +332,6 @@ def urdf_string(table: DHTable) -> str:
 
 def write_urdf(table: DHTable, path: str | Path) -> Path:
     """Write the URDF of a DH table to ``path`` and return the path."""
-    path = Path(path)
-    path.write_text(urdf_string(table), encoding="utf-8")
-    return path
+    from swarmplan.io.files import write_text
+
+    return write_text(path, urdf_string(table))

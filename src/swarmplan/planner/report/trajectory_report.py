@@ -14,7 +14,6 @@ profiles): a row's value is the one just after its time.
 from __future__ import annotations
 
 import io
-import os
 from collections import Counter
 from pathlib import Path
 
@@ -157,10 +156,8 @@ def plot_trajectory(plan: Plan, path: Path) -> None:
     for ax, limits in ((axes[0], vmax), (axes[1], amax)):
         ax.set_ylim(-1.25 * limits.max(), 1.25 * limits.max())
     fig.tight_layout()
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=110)
+    fig.savefig(path, dpi=110, format="png")  # ``path``: the staging file of write_plan
     plt.close(fig)
-    os.replace(tmp, path)
 
 
 def summary_lines(trajectory: Trajectory, n_targets: int) -> list[str]:
