@@ -68,6 +68,11 @@ PARALLEL_MIN_BATCH = 4096
 """Smallest batch checked with several threads: below it, waking OpenMP threads costs more
 than it saves (measured: 2 threads on 100 configurations run ~10x slower than 1)."""
 
+SMALL_BATCH = 8
+"""Batches smaller than this get every link–obstacle pair's distance without the bounds: the
+numpy bounds cost 0.5–0.9 ms a call, every pair 40–130 µs a configuration on the repository's
+scenes (16–77 pairs; the same numbers either way, measured 2026-12-21)."""
+
 BOUND_CHUNK = 8192
 """Configurations whose pair bounds are computed at once (bounds the numpy buffers' memory)."""
 
@@ -331,7 +336,7 @@ class ArmChecker:
         model, data = self._model, self._data
         dm, dd = self._distance_model, self._distance_data
         out = np.empty(len(Q))
-        if self._bounds is None:
+        if self._bounds is None or len(Q) < SMALL_BATCH:
             results = dd.distanceResults
             for i, q in enumerate(Q):
                 out[i] = results[pin.computeDistances(model, data, dm, dd, q)].min_distance
