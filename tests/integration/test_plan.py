@@ -26,8 +26,17 @@ from tests.independent.check_trajectory import check_trajectory, read_limits
 from tests.integration.checked_plans import checked
 from tests.paper_data import PAPER_TOUR_LENGTH_MM
 
-# the session's repo_plan, shared with test_random_scenes: one worker (pytest-xdist, loadgroup)
-pytestmark = pytest.mark.xdist_group("repo_plans")
+
+def on_plan_worker(key: str):
+    """The xdist group of the tests of one repository plan: they share one worker, where the
+    session's ``repo_plan`` makes it once; the four plans can go to different workers."""
+    return pytest.mark.xdist_group(f"repo_plan_{key}")
+
+
+def per_plan(keys: list[str]) -> list:
+    """Parameters, one per repository plan, each in its plan's xdist group."""
+    return [pytest.param(key, marks=on_plan_worker(key)) for key in keys]
+
 
 LINK_RADIUS_MM = 10.0
 
@@ -89,6 +98,7 @@ def _clearance_bound_mm(target_mm, center_mm, radius_mm):
     return abs(np.asarray(center_mm) @ normal) - radius_mm - LINK_RADIUS_MM
 
 
+@on_plan_worker("paper_5mm")
 @pytest.mark.slow
 def test_paper_plan_at_5mm_is_impossible_and_says_which_target(paper_5mm, capsys):
     code, plan, out = paper_5mm
@@ -99,6 +109,7 @@ def test_paper_plan_at_5mm_is_impossible_and_says_which_target(paper_5mm, capsys
         assert (out / name).stat().st_size > 0
 
 
+@on_plan_worker("paper_5mm")
 @pytest.mark.slow
 def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
     _, plan, _ = paper_5mm
@@ -112,6 +123,7 @@ def test_paper_targets_11_and_13_are_as_clear_as_geometry_allows(paper_5mm):
         assert by_index[index]["clearance"] >= bound - 0.01  # and the planner reaches it
 
 
+@on_plan_worker("paper_1mm")
 @pytest.mark.slow
 def test_plan_html_page_holds_the_scene_and_animation(paper_1mm):
     _, _, out = paper_1mm
@@ -126,6 +138,7 @@ TABLE2_MOVEMENT_DEG = 2100.8
 """The paper's Table 2 joint movement (Σ|Δθ| from the start through every target)."""
 
 
+@on_plan_worker("paper_1mm")
 @pytest.mark.slow
 def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
     code, plan, _ = paper_1mm
@@ -175,7 +188,7 @@ def test_paper_plan_at_1mm_is_complete_clear_and_short(paper_1mm):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", ["ur5_cell", "panda_shelf"])
+@pytest.mark.parametrize("name", per_plan(["ur5_cell", "panda_shelf"]))
 def test_stock_arm_scenes_plan_end_to_end(name, repo_plan):
     code, plan, out = _run(repo_plan, name)
     scene = load_scene(SCENES / f"{name}.toml")
@@ -216,6 +229,7 @@ def _waypoint_trapezoids_s(plan: dict, out) -> float:
     return total
 
 
+@on_plan_worker("paper_1mm")
 @pytest.mark.slow
 def test_paper_trajectory_keeps_the_limits_the_tolerance_and_the_margin(paper_1mm):
     code, plan, out = paper_1mm
@@ -251,6 +265,7 @@ def test_paper_trajectory_keeps_the_limits_the_tolerance_and_the_margin(paper_1m
     assert (out / "trajectory.png").stat().st_size > 20_000
 
 
+@on_plan_worker("paper_1mm")
 @pytest.mark.slow
 def test_trajectory_check_catches_a_corrupted_file(paper_1mm, tmp_path):
     out = paper_1mm[2]
@@ -309,7 +324,7 @@ def test_plan_unreachable_target_exits_1_naming_it(tmp_path, capsys):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("key", ["paper_1mm", "ur5_cell", "panda_shelf"])
+@pytest.mark.parametrize("key", per_plan(["paper_1mm", "ur5_cell", "panda_shelf"]))
 def test_repo_scene_plans_pass_the_independent_check(key, repo_plan):
     """The independent checker (tests/independent, no swarmplan code) on the plans above:
     paper_1mm is the paper scene at --link-margin 1 (with --html, which only adds a file)."""
