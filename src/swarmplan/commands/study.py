@@ -11,8 +11,6 @@ study skips the runs already in that file, so Ctrl-C loses nothing finished. At 
 from __future__ import annotations
 
 import argparse
-import json
-import stat
 import sys
 import time
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -46,6 +44,7 @@ from swarmplan.study import (
     study_specs,
     summarise,
 )
+from swarmplan.study_files import read_config, read_runs
 from swarmplan.tour import MAX_EXACT_NODES, MacoSettings, TourProblem, solve_exact
 from swarmplan.tour.colony.maco import PRESETS
 
@@ -107,63 +106,6 @@ def _parse_groups(text: str) -> list[int]:
     return groups
 
 
-RECORD_LENGTH_RTOL = 1e-9
-"""A record's length must equal its order's length on the scene to this relative tolerance."""
-
-
-def _read_runs(path: Path, scale: float, problem: TourProblem) -> tuple[list[RunRecord], int]:
-    """Records already in ``runs.jsonl``, and how many lines were dropped.
-
-    A line that is not UTF-8, not JSON, or not a valid run of this study (a torn last line,
-    an empty history, an order that is not a tour of the scene's targets, a length that is not
-    its order's length on this scene within :data:`RECORD_LENGTH_RTOL`) is dropped, and its
-    run is done again; the file is then rewritten without it (atomically), so that appending
-    keeps it valid JSON lines. A run recorded twice keeps its first record.
-    """
-    if not path.exists():
-        return [], 0
-    if not stat.S_ISREG(path.stat().st_mode):
-        raise InputError("is not a regular file; use another --out", file=str(path))
-    records: dict[tuple[int, int], RunRecord] = {}
-    bad = 0
-    for raw in path.read_bytes().split(b"\n"):
-        if not raw.strip():
-            continue
-        try:
-            record = RunRecord.from_json(
-                json.loads(raw.decode("utf-8")), scale, problem.n, problem.first
-            )
-        except (ValueError, KeyError, TypeError, RecursionError):  # UnicodeDecodeError too
-            bad += 1
-            continue
-        actual = problem.tour_length(record.order)
-        if not abs(actual - record.length) <= RECORD_LENGTH_RTOL * max(actual, record.length):
-            bad += 1  # a length its own order does not have (a forged or foreign record)
-            continue
-        records.setdefault(record.key, record)
-    if bad:
-        files.write_text(
-            path, "".join(strict_json.dumps(r.to_json(scale)) + "\n" for r in records.values())
-        )
-    return list(records.values()), bad
-
-
-def _read_config(path: Path) -> dict | None:
-    """The saved ``study.json``, ``None`` when absent; a broken one is one line (exit 2)."""
-    if not path.exists():
-        return None
-    fix = "delete the folder or use another --out"
-    try:
-        config = json.loads(path.read_bytes().decode("utf-8"))
-    except (ValueError, RecursionError):
-        raise InputError(
-            f"not a study's settings (unreadable JSON); {fix}", file=str(path)
-        ) from None
-    if not isinstance(config, dict):
-        raise InputError(f"not a study's settings (not a JSON object); {fix}", file=str(path))
-    return config
-
-
 def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
     if args.scheduler:
         try:
@@ -215,7 +157,7 @@ def run(args: argparse.Namespace) -> int:
     runs_path = out / RUNS_FILE
     specs = study_specs(settings, groups, args.runs, args.seed, args.random_params)
     wanted = {spec.key for spec in specs}
-    found, dropped = _read_runs(runs_path, scene.scale, problem)
+    found, dropped = read_runs(runs_path, scene.scale, problem)
     if dropped:
         print(
             f"swarmplan study: dropped {dropped} invalid record{'s' if dropped > 1 else ''} "
@@ -262,7 +204,7 @@ def _keep_config(out: Path, config: dict) -> None:
             (exit 2; the message names the settings that differ).
     """
     config_path = out / CONFIG_FILE
-    old = _read_config(config_path)
+    old = read_config(config_path)
     if old is None:
         files.write_text(config_path, json_text(config))
     elif old != config:

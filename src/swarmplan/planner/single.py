@@ -60,7 +60,7 @@ def plan_single(
     rescue_cache = {} if rescue_cache is None else {i: list(q) for i, q in rescue_cache.items()}
     repair_notes: list[str] = []
     previous_blocked: set[tuple[int, int]] = set()
-    verified_edges: set[tuple[int, int]] = set()  # edges the arm followed clear in screening
+    verified: set[tuple[int, int]] = set()  # edges the arm followed clear in screening
     for repair in range(settings.max_repairs + 1):
         problem = world.tour_problem(blocked=arm_blocked)
         try:
@@ -88,19 +88,8 @@ def plan_single(
         bad = _arm_blocked(order, target_check.clear, motions)
         if not bad or not settings.repair_tour:
             break
-        spacing = max(settings.spacing, SCREEN_SPACING)
-        judge = edge_motion_clear(world, settings.line_tolerance, sequence, spacing)
         with stages.stage("screen_edges"):
-            bad |= screen_edges(
-                world,
-                scene.order,
-                seeds,
-                arm_blocked | bad,
-                sequence,
-                target_check.clear,
-                verified_edges,
-                judge,
-            )
+            bad |= _screen(world, scene, seeds, arm_blocked | bad, sequence, target_check, verified)
         previous_blocked = set(arm_blocked)
         arm_blocked |= bad
         stages.report("repair", {"event": "blocked", "edges": sorted(bad)})
@@ -121,6 +110,27 @@ def plan_single(
         method="single",
         ordering_length=tour.length,
     )
+
+
+def _screen(
+    world: World,
+    scene: Scene,
+    seeds: Seeds,
+    blocked: set[tuple[int, int]],
+    sequence,
+    target_check,
+    verified: set[tuple[int, int]],
+) -> set[tuple[int, int]]:
+    """Edges a candidate tour would use whose tracked line the arm cannot follow clear.
+
+    :func:`~swarmplan.planner.ordering.screen_edges` on a step of at least
+    :data:`SCREEN_SPACING`; ``verified`` (edges already followed clear) is updated in place.
+    """
+    settings = scene.plan
+    spacing = max(settings.spacing, SCREEN_SPACING)
+    judge = edge_motion_clear(world, settings.line_tolerance, sequence, spacing)
+    clear = target_check.clear
+    return screen_edges(world, scene.order, seeds, blocked, sequence, clear, verified, judge)
 
 
 def _optimum(world: World, problem: TourProblem, stages: Stages) -> float | None:
