@@ -27,3 +27,12 @@ def write_scene(tmp_path: Path, change=None, name: str = "scene.toml", text: str
     path = tmp_path / name
     path.write_text(text if text is not None else toml_writer.dumps(doc), encoding="utf-8")
     return path
+
+
+def plan_one_target(folder: Path):
+    """The plan of the small scene cut to its first target (written to ``folder``), seed 0."""
+    from swarmplan.planner import plan
+    from swarmplan.scene import load_scene
+
+    scene = write_scene(folder, lambda d: d["targets"].update(points=[[400, 0, 60]]))
+    return plan(load_scene(scene), seed=0)

@@ -18,7 +18,7 @@ import pytest
 
 from swarmplan.cli import main
 from tests import toml_writer
-from tests.commands.small_scene import BASE, write_scene
+from tests.commands.small_scene import BASE, plan_one_target, write_scene
 from tests.helpers import DATA, SCENES
 
 BAD = DATA / "bad"
@@ -202,12 +202,7 @@ def test_item6_default_folder_never_leaves_out():
 # -- item 7: atomic outputs --------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def one_target_plan(tmp_path_factory):
-    from swarmplan.planner import plan
-    from swarmplan.scene import load_scene
-
-    folder = tmp_path_factory.mktemp("plan")
-    scene = write_scene(folder, lambda d: d["targets"].update(points=[[400, 0, 60]]))
-    return plan(load_scene(scene), seed=0)
+    return plan_one_target(tmp_path_factory.mktemp("plan"))
 
 
 def test_item7_failed_write_keeps_the_earlier_plan(tmp_path, one_target_plan, monkeypatch):

@@ -10,7 +10,7 @@ import json
 
 import pytest
 
-from tests.commands.small_scene import write_scene
+from tests.commands.small_scene import plan_one_target, write_scene
 from tests.commands.test_hardening import assert_one_line, run_cli, strict_loads
 from tests.helpers import ROBOTS
 
@@ -76,13 +76,10 @@ def test_a_urdf_collision_origin_that_is_not_finite_is_one_line(tmp_path, capsys
 
 @pytest.fixture(scope="module")
 def one_target_plan_files(tmp_path_factory):
-    from swarmplan.planner import plan
     from swarmplan.planner.report.plan_json import write_plan
-    from swarmplan.scene import load_scene
 
     folder = tmp_path_factory.mktemp("plan")
-    scene = write_scene(folder, lambda d: d["targets"].update(points=[[400, 0, 60]]))
-    return write_plan(plan(load_scene(scene), seed=0), folder / "out")
+    return write_plan(plan_one_target(folder), folder / "out")
 
 
 def _copy_beside(files: dict, name: str):

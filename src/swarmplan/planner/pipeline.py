@@ -124,7 +124,7 @@ def _plan_sets(world: World, scene: Scene, seeds: Seeds, stages: Stages, workers
         )
     if any(not (sets[i].reached and sets[i].clear) for i in range(n)):
         # The single method's rescue starts from what the sets found (no second QPSO search).
-        found = {i: list(s.configurations) for i, s in sets.items() if s.reached}
+        found = {i: s.configurations for i, s in sets.items() if s.reached}
         return plan_single(world, scene, seeds, stages, rescue_cache=found)
     book = EdgeBook(world, scene.plan, seeds, sets)
     segment_optimum = None

@@ -38,7 +38,7 @@ def plan_single(
     seeds: Seeds,
     stages: Stages,
     notes: tuple[str, ...] = (),
-    rescue_cache: RescueCache | None = None,
+    rescue_cache: dict[int, np.ndarray] | None = None,
 ) -> Plan:
     """Plan with one configuration per target (see the module docstring).
 
@@ -48,8 +48,9 @@ def plan_single(
         seeds: The plan's seed tree.
         stages: Stage timings and progress.
         notes: Problems found before (added to the plan's own).
-        rescue_cache: Candidate configurations by target for the clearance rescue
-            (:func:`~swarmplan.planner.configurations.chain.rescue`): a target found here is
+        rescue_cache: Candidate configurations by target, shape (M, nq) each, for the
+            clearance rescue (:func:`~swarmplan.planner.configurations.chain.rescue`, which
+            works on a copy): a target found here is
             not searched again. The sets method's fallback passes its configuration sets
             (each the clear configurations found, or the clearest one), so the chain picks the
             clear candidate of least movement among them instead of running the rescue's QPSO.
@@ -57,7 +58,7 @@ def plan_single(
     settings, checker = scene.plan, world.checker
     segment_optimum = None
     arm_blocked: set[tuple[int, int]] = set()
-    rescue_cache = {} if rescue_cache is None else {i: list(q) for i, q in rescue_cache.items()}
+    cache: RescueCache = {i: list(Q) for i, Q in (rescue_cache or {}).items()}
     repair_notes: list[str] = []
     previous_blocked: set[tuple[int, int]] = set()
     verified: set[tuple[int, int]] = set()  # edges the arm followed clear in screening
@@ -79,9 +80,7 @@ def plan_single(
         if repair == 0:
             segment_optimum = optimal
         with stages.stage("ik"):
-            order, sequence = solve_targets(
-                world, settings, scene.ik, seeds, tour, rescue_cache, stages
-            )
+            order, sequence = solve_targets(world, settings, scene.ik, seeds, tour, cache, stages)
         target_check = checker.check_batch(np.array([s.result.q for s in sequence.steps]))
         with stages.stage("motions"):
             motions = plan_motions(world, settings.line_tolerance, settings.spacing, sequence)
@@ -89,7 +88,9 @@ def plan_single(
         if not bad or not settings.repair_tour:
             break
         with stages.stage("screen_edges"):
-            bad |= _screen(world, scene, seeds, arm_blocked | bad, sequence, target_check, verified)
+            bad |= _screen(
+                world, scene, seeds, arm_blocked | bad, sequence, target_check.clear, verified
+            )
         previous_blocked = set(arm_blocked)
         arm_blocked |= bad
         stages.report("repair", {"event": "blocked", "edges": sorted(bad)})
@@ -118,7 +119,7 @@ def _screen(
     seeds: Seeds,
     blocked: set[tuple[int, int]],
     sequence,
-    target_check,
+    target_clear: np.ndarray,
     verified: set[tuple[int, int]],
 ) -> set[tuple[int, int]]:
     """Edges a candidate tour would use whose tracked line the arm cannot follow clear.
@@ -129,8 +130,7 @@ def _screen(
     settings = scene.plan
     spacing = max(settings.spacing, SCREEN_SPACING)
     judge = edge_motion_clear(world, settings.line_tolerance, sequence, spacing)
-    clear = target_check.clear
-    return screen_edges(world, scene.order, seeds, blocked, sequence, clear, verified, judge)
+    return screen_edges(world, scene.order, seeds, blocked, sequence, target_clear, verified, judge)
 
 
 def _optimum(world: World, problem: TourProblem, stages: Stages) -> float | None:

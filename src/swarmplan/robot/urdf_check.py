@@ -66,10 +66,7 @@ def inspect_text(text: bytes | str, file: str) -> UrdfFacts:
         moving.append(name)
         axis = joint.find("axis")
         if axis is not None and axis.get("xyz") is not None:
-            try:
-                xyz = np.array([float(v) for v in axis.get("xyz", "").split()])
-            except ValueError:
-                xyz = np.zeros(0)
+            xyz = np.array(_numbers(axis.get("xyz", "")))
             if xyz.shape != (3,) or not np.all(np.isfinite(xyz)):
                 raise RobotError(
                     f"joint {name!r}: axis xyz={axis.get('xyz')!r} is not 3 numbers", file=file
@@ -97,6 +94,14 @@ NUMBER_ATTRIBUTES = {
 """Element → (attribute, count) of the numbers placements and shapes are made of."""
 
 
+def _numbers(text: str) -> list[float]:
+    """The numbers of a space-separated attribute, or ``[]`` when one is not a number."""
+    try:
+        return [float(v) for v in text.split()]
+    except ValueError:
+        return []
+
+
 def _check_numbers(root: ET.Element, file: str) -> None:
     """Refuse a placement or shape size that is not finite numbers (NaN, inf, text).
 
@@ -108,10 +113,7 @@ def _check_numbers(root: ET.Element, file: str) -> None:
                 text = element.get(attribute)
                 if text is None:
                     continue
-                try:
-                    values = [float(v) for v in text.split()]
-                except ValueError:
-                    values = []
+                values = _numbers(text)
                 if len(values) != count or not all(np.isfinite(values)):
                     plural = "s" if count > 1 else ""
                     raise RobotError(

@@ -13,6 +13,7 @@ plays in real time, or slower with ``speed``; a plan without one plays one waypo
 
 from __future__ import annotations
 
+import io
 import itertools
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -214,9 +215,9 @@ def _read_trajectory(
             f"({MAX_TRAJECTORY_BYTES / 2**20:.0f} MiB); view the plan without it (move it away)",
         )
     try:
-        with csv_path.open(encoding="utf-8") as f:
-            header = f.readline().strip().split(",")
-        data = np.loadtxt(csv_path, delimiter=",", skiprows=1, ndmin=2)
+        text = csv_path.read_text(encoding="utf-8")
+        header = text.partition("\n")[0].strip().split(",")
+        data = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1, ndmin=2)
     except (OSError, ValueError) as exc:
         raise section.fail("file", f"cannot read {csv_path}: {exc}") from None
     columns = []
