@@ -11,11 +11,41 @@
 
 :func:`~swarmplan.planner.report.plan_json.write_plan` writes a plan; the viewer shows one
 (:meth:`swarmplan.viz.PlanReplay.from_plan`).
+
+The names below are imported on first use (PEP 562): a command that needs one stage (``order``
+needs the ordering, ``collide`` the world) does not load the rest, TOPP-RA included.
 """
 
-from swarmplan.planner.pipeline import plan
-from swarmplan.planner.report.plan_json import plan_dict, write_plan
-from swarmplan.planner.result import Motion, Plan
-from swarmplan.planner.stages import Progress
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from swarmplan.planner.pipeline import plan
+    from swarmplan.planner.report.plan_json import plan_dict, write_plan
+    from swarmplan.planner.result import Motion, Plan
+    from swarmplan.planner.stages import Progress
 
 __all__ = ["Motion", "Plan", "Progress", "plan", "plan_dict", "write_plan"]
+
+_LAZY = {
+    "plan": "swarmplan.planner.pipeline",
+    "plan_dict": "swarmplan.planner.report.plan_json",
+    "write_plan": "swarmplan.planner.report.plan_json",
+    "Motion": "swarmplan.planner.result",
+    "Plan": "swarmplan.planner.result",
+    "Progress": "swarmplan.planner.stages",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'swarmplan.planner' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

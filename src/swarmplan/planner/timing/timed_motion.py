@@ -11,11 +11,14 @@ at a fixed rate by :func:`sample_uniform`. How the methods build it and why:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from swarmplan.planner.timing.law import PathTiming
-from swarmplan.planner.timing.toppra_paths import Geometry, chord_samples
+
+if TYPE_CHECKING:  # toppra (2 s to import) loads only with the timing that uses it
+    from swarmplan.planner.timing.toppra_paths import Geometry
 
 
 def _limit(name: str, given: np.ndarray) -> np.ndarray:
@@ -146,6 +149,8 @@ class TimedMotion:
         if self._geometry is None:
             C = self._corners
             return C.copy(), np.zeros((max(len(C) - 1, 0), C.shape[1]))
+        from swarmplan.planner.timing.toppra_paths import chord_samples
+
         Q, err = chord_samples(self._geometry, weights, allowance)
         Q[0], Q[-1] = self._corners[0], self._corners[-1]
         return Q, err
