@@ -127,3 +127,59 @@ def test_the_process_entry_point_exits_130_whatever_follows(tmp_path):
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert run.returncode == 130 and run.stderr == "", run.stderr
+
+
+def _running_in_group(pgid: int) -> list[str]:
+    """The processes of group ``pgid`` that still run (zombies, which no longer do, are left
+    out: an orphan's exit status waits for a reaper this container may not have)."""
+    running = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:  # ended meanwhile
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            running.append(stat.parent.name)
+    return running
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("argv", "at_work"),
+    [
+        (["plan", str(SCENES / "forest30.toml"), "--workers", "2"], "[configurations] started"),
+        (
+            ["study", str(SCENES / "paper.toml"), "--runs", "40", "--groups", "1,2,3"],
+            "[study] started",
+        ),
+    ],
+    ids=["plan", "study"],
+)
+def test_ctrl_c_to_the_group_stops_the_workers_with_one_line(tmp_path, argv, at_work):
+    # a terminal sends Ctrl-C to the whole foreground group: the command and its 2 workers
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    process = subprocess.Popen(
+        [sys.executable, "-m", "swarmplan.cli", *argv, "--out", str(tmp_path / "o"), "--progress"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+        env=env,
+        preexec_fn=_default_sigint,
+        start_new_session=True,
+    )
+    assert process.stderr is not None
+    for line in process.stderr:
+        if at_work in line:
+            break
+    time.sleep(2.0)  # the workers are up and at work
+    os.killpg(process.pid, signal.SIGINT)
+    _, rest = process.communicate(timeout=60)
+    assert process.returncode == 130, rest
+    lines = rest.strip().splitlines()
+    assert "Traceback" not in rest and all(line.startswith("[") for line in lines[:-1]), rest
+    assert lines[-1].startswith(f"swarmplan {argv[0]}: interrupted"), rest
+    deadline = time.monotonic() + 0.5  # multiprocessing's resource tracker ends on our exit
+    while _running_in_group(process.pid) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert not _running_in_group(process.pid), "a worker outlived the command"

@@ -13,9 +13,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor
+from collections.abc import Iterator
+from concurrent.futures import Executor
+from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
 
 from swarmplan.commands.common import (
     check_order_sizes,
@@ -29,6 +30,7 @@ from swarmplan.commands.progress import StageProgress, add_progress_option
 from swarmplan.errors import InputError, Interrupted
 from swarmplan.ik.tables import format_table
 from swarmplan.io import files, strict_json
+from swarmplan.io.worker_pool import spawned_pool
 from swarmplan.planner.world import tour_problem
 from swarmplan.scene import Scene, load_scene
 from swarmplan.scene.limits import STUDY_RUNS, STUDY_WORKERS, check_size
@@ -106,30 +108,41 @@ def _parse_groups(text: str) -> list[int]:
     return groups
 
 
-def _executor(args: argparse.Namespace) -> tuple[Executor, Any]:
-    if args.scheduler:
-        try:
-            from dask.distributed import Client
-        except ImportError:
-            raise InputError(
-                "--scheduler needs Dask: pip install 'swarmplan[dask]' "
-                "(or: pip install dask distributed)",
-                field="--scheduler",
-            ) from None
-        try:
-            client = Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S)
-        except ValueError as exc:  # an address Dask cannot parse (no protocol, no port, ...)
-            raise InputError(
-                f"not a Dask scheduler address: {args.scheduler!r} ({exc}); "
-                "give one like tcp://host:8786",
-                field="--scheduler",
-            ) from None
-        except OSError as exc:
-            raise InputError(
-                f"cannot reach the Dask scheduler {args.scheduler!r}: {exc}", field="--scheduler"
-            ) from None
-        return client.get_executor(), client
-    return ProcessPoolExecutor(max_workers=args.workers, initializer=ignore_sigint), None
+@contextmanager
+def _executor(args: argparse.Namespace) -> Iterator[Executor]:
+    """The runs' executor for the block.
+
+    Local spawned workers leave Ctrl-C to this process and are terminated before an exception
+    leaves the block; with ``--scheduler``, the Dask cluster's client is closed after it.
+    """
+    if not args.scheduler:
+        with spawned_pool(args.workers, ignore_sigint) as pool:
+            yield pool
+        return
+    try:
+        from dask.distributed import Client
+    except ImportError:
+        raise InputError(
+            "--scheduler needs Dask: pip install 'swarmplan[dask]' "
+            "(or: pip install dask distributed)",
+            field="--scheduler",
+        ) from None
+    try:
+        client = Client(args.scheduler, timeout=SCHEDULER_TIMEOUT_S)
+    except ValueError as exc:  # an address Dask cannot parse (no protocol, no port, ...)
+        raise InputError(
+            f"not a Dask scheduler address: {args.scheduler!r} ({exc}); "
+            "give one like tcp://host:8786",
+            field="--scheduler",
+        ) from None
+    except OSError as exc:
+        raise InputError(
+            f"cannot reach the Dask scheduler {args.scheduler!r}: {exc}", field="--scheduler"
+        ) from None
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
 
 
 def run(args: argparse.Namespace) -> int:
@@ -240,12 +253,11 @@ def _run_pending(
         Interrupted: On Ctrl-C, once the workers are stopped; ``done`` and the file keep every
             finished run.
     """
-    executor, client = _executor(args)
     progress = StageProgress("swarmplan study", lines=args.progress)
-    progress.start("study", total)
-    progress.step("study", len(done), total)
     try:
-        with runs_path.open("a", encoding="utf-8") as handle:
+        with _executor(args) as executor, runs_path.open("a", encoding="utf-8") as handle:
+            progress.start("study", total)
+            progress.step("study", len(done), total)
 
             def on_record(record: RunRecord) -> None:
                 handle.write(strict_json.dumps(record.to_json(scale)) + "\n")
@@ -256,17 +268,11 @@ def _run_pending(
             run_study(problem, pending, executor, on_record)
     except KeyboardInterrupt:
         progress.close()
-        executor.shutdown(wait=False, cancel_futures=True)
-        if client is not None:
-            client.close()
         raise Interrupted(
             f"kept {len(done)} finished runs in {runs_path}; run the same command again to resume"
         ) from None
     progress.done("study")
     progress.close()
-    executor.shutdown(wait=True)
-    if client is not None:
-        client.close()
 
 
 def _summary(

@@ -7,20 +7,21 @@ bit for bit, whatever the number of workers.
 
 Decisions: workers are *spawned* (a fresh interpreter that loads the pickled scene and builds
 its own arm checker, single-threaded), never forked: coal and Pinocchio run OpenMP thread pools,
-which do not survive a fork. Starting a worker costs about a second of imports, so the pool is
-used only from :data:`PARALLEL_MIN_TARGETS` targets on; below, or with one worker, the sets are
-computed in this process.
+which do not survive a fork; they leave Ctrl-C to the parent, which terminates them before it
+exits (:func:`~swarmplan.io.worker_pool.spawned_pool`). Starting a worker costs about a second
+of imports, so the pool is used only from :data:`PARALLEL_MIN_TARGETS` targets on; below, or
+with one worker, the sets are computed in this process.
 """
 
 from __future__ import annotations
 
-import multiprocessing
 import signal
 import warnings
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 
 from swarmplan.collision import DistanceMatrix
+from swarmplan.io.worker_pool import spawned_pool
 from swarmplan.planner.configurations.sets import ConfigurationSet, configuration_set
 from swarmplan.planner.seeds import Seeds
 from swarmplan.planner.world import World
@@ -77,20 +78,12 @@ def configuration_sets(
             if on_done is not None:
                 on_done(k + 1, total)
         return sets
-    spawn = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(
-        min(workers, total),
-        mp_context=spawn,
-        initializer=_start_worker,
-        initargs=(scene, world.matrix, seeds, list(warnings.filters)),
+    with spawned_pool(
+        min(workers, total), _start_worker, (scene, world.matrix, seeds, list(warnings.filters))
     ) as pool:
-        try:
-            futures = {pool.submit(_worker_set, i): i for i in indices}
-            for future in as_completed(futures):
-                sets[futures[future]] = future.result()
-                if on_done is not None:
-                    on_done(len(sets), total)
-        except BaseException:  # Ctrl-C or a worker's error: do not wait for the queue
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
+        futures = {pool.submit(_worker_set, i): i for i in indices}
+        for future in as_completed(futures):
+            sets[futures[future]] = future.result()
+            if on_done is not None:
+                on_done(len(sets), total)
     return {i: sets[i] for i in indices}
