@@ -177,7 +177,8 @@ def test_ctrl_c_to_the_group_stops_the_workers_with_one_line(tmp_path, argv, at_
     _, rest = process.communicate(timeout=60)
     assert process.returncode == 130, rest
     lines = rest.strip().splitlines()
-    assert "Traceback" not in rest and all(line.startswith("[") for line in lines[:-1]), rest
+    progress = f"swarmplan {argv[0]}: ["
+    assert "Traceback" not in rest and all(line.startswith(progress) for line in lines[:-1]), rest
     assert lines[-1].startswith(f"swarmplan {argv[0]}: interrupted"), rest
     deadline = time.monotonic() + 0.5  # multiprocessing's resource tracker ends on our exit
     while _running_in_group(process.pid) and time.monotonic() < deadline:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import re
 
 import pytest
 
@@ -99,3 +100,21 @@ def test_every_long_stage_of_the_planner_reports_its_steps(tmp_path):
         assert kinds[0] == "start" and kinds[-1] == "done", stage
         steps = [e for e in events[stage] if e["event"] == "step"]
         assert [s["done"] for s in steps][-1] == total and {s["total"] for s in steps} == {total}
+
+
+PROGRESS_LINE = re.compile(r"^swarmplan (ik|plan): \[\w+\] ")
+
+
+@pytest.mark.parametrize("command", ["ik", "plan"])
+def test_a_failing_job_ends_its_progress_with_one_error_line(tmp_path, capsys, command):
+    # target 1 is 1.5 m beyond the arm's reach: the job is impossible (exit 1) after the stages
+    scene = write_scene(tmp_path, lambda d: d["targets"]["points"].__setitem__(1, [0, 0, 2000]))
+    argv = [command, str(scene), "--progress", "--seed", "0"]
+    if command == "plan":
+        argv += ["--out", str(tmp_path / "out")]
+    assert main(argv) == 1
+    *progress, last = capsys.readouterr().err.splitlines()
+    assert progress and all(PROGRESS_LINE.match(line) for line in progress), progress
+    assert last.startswith(f"swarmplan {command}: error: ") and "target 1" in last, last
+    if command == "plan":  # known impossible after the sets: one pass, no edge screening
+        assert not any("[screen_edges]" in line or "[repair]" in line for line in progress)

@@ -26,8 +26,9 @@ Decisions the paper leaves open (each switchable in the scene's ``[plan]`` / ``[
   ``[plan] return_to_start``); line, free and reconfigure motions between targets; every motion
   checked as executed by its kind (:func:`~swarmplan.planner.motions.assemble.checked_motion`).
 * A target with no clear configuration (or none at all) makes a complete plan impossible; the
-  plan is then made by the single-configuration method (:mod:`~swarmplan.planner.single`), whose
-  report names the target and how close it comes.
+  plan is then made by the single-configuration method (:mod:`~swarmplan.planner.single`) in one
+  pass, without repairing the tour (the job is impossible whatever the order), and its report
+  names the target and how close it comes.
 
 Stages::
 
@@ -123,9 +124,10 @@ def _plan_sets(world: World, scene: Scene, seeds: Seeds, stages: Stages, workers
             world, scene, seeds, range(n), workers, lambda d, t: stages.step("configurations", d, t)
         )
     if any(not (sets[i].reached and sets[i].clear) for i in range(n)):
-        # The single method's rescue starts from what the sets found (no second QPSO search).
+        # The single method's rescue starts from what the sets found (no second QPSO search);
+        # the job is impossible, so the tour is not repaired (see plan_single's ``repair``).
         found = {i: s.configurations for i, s in sets.items() if s.reached}
-        return plan_single(world, scene, seeds, stages, rescue_cache=found)
+        return plan_single(world, scene, seeds, stages, rescue_cache=found, repair=False)
     book = EdgeBook(world, scene.plan, seeds, sets)
     segment_optimum = None
     if world.exact_ok:

@@ -39,6 +39,7 @@ def plan_single(
     stages: Stages,
     notes: tuple[str, ...] = (),
     rescue_cache: dict[int, np.ndarray] | None = None,
+    repair: bool = True,
 ) -> Plan:
     """Plan with one configuration per target (see the module docstring).
 
@@ -54,6 +55,10 @@ def plan_single(
             not searched again. The sets method's fallback passes its configuration sets
             (each the clear configurations found, or the clearest one), so the chain picks the
             clear candidate of least movement among them instead of running the rescue's QPSO.
+        repair: Whether ``[plan] repair_tour`` may block edges and order again. The sets
+            method's fallback passes False: a target with no clear configuration already makes
+            the job impossible, and on a large scene screening every edge of every candidate
+            tour took longer than 600 s (150 targets) only to report the same target.
     """
     settings, checker = scene.plan, world.checker
     segment_optimum = None
@@ -85,7 +90,7 @@ def plan_single(
         with stages.stage("motions"):
             motions = plan_motions(world, settings.line_tolerance, settings.spacing, sequence)
         bad = _arm_blocked(order, target_check.clear, motions)
-        if not bad or not settings.repair_tour:
+        if not bad or not (repair and settings.repair_tour):
             break
         with stages.stage("screen_edges"):
             bad |= _screen(
