@@ -115,6 +115,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{name}: error: {_one_line(f'{where}{exc.strerror or exc}')}", file=sys.stderr)
         return 2
     except MemoryError:
+        if _debug():
+            raise
         print(f"{name}: error: out of memory (lower the sizes in the scene)", file=sys.stderr)
         return 2
     except Exception as exc:  # a bug of ours: still one line, unless debugging

@@ -186,3 +186,44 @@ def test_plan_never_writes_through_a_link_planted_in_the_out_folder(tmp_path, ca
     assert list(outside.iterdir()) == []
     assert (out / "plan.json").is_file() and not (out / "plan.json").is_symlink()
     assert strict_loads((out / "plan.json").read_text())["ok"] is True
+
+
+# -- resources: sizes estimated before allocation -----------------------------------------------
+ONE_TARGET = [[400, 0, 60]]
+
+
+@pytest.mark.parametrize(
+    ("section", "values", "rows"),
+    [
+        ("robot", {"max_acceleration": 1e-6}, "rows (a "),  # 35 GB of samples, 20 GB RSS before
+        ("robot", {"max_velocity": 1e-6}, "rows (a "),  # 44 TB
+        ("plan", {"dwell": 3600, "rate_hz": 1000}, "rows (a 3600"),  # 2.5 GB for one target
+    ],
+    ids=["max_acceleration", "max_velocity", "dwell_and_rate"],
+)
+def test_a_trajectory_over_the_memory_budget_is_refused_before_it_is_made(
+    tmp_path, capsys, section, values, rows
+):
+    def change(d):
+        d["targets"]["points"] = ONE_TARGET
+        d.setdefault(section, {}).update(values)
+
+    scene = write_scene(tmp_path, change)
+    code, _, err = run_cli(capsys, ["plan", scene, "--out", tmp_path / "out"])
+    assert code == 2
+    assert_one_line(err, f"{scene}: plan.rate_hz: trajectory.csv would hold", rows)
+    assert "of memory; at most" in err and "max_acceleration" in err
+    assert not (tmp_path / "out" / "plan.json").exists()
+
+
+def test_a_tiny_link_margin_samples_at_the_smallest_step(tmp_path, capsys):
+    # link_margin 1e-9 mm asked for 1.9e12 samples (13.8 TiB) on one motion: generic "out of
+    # memory"; the step is now at least MIN_STEP and the plan is made, every motion clear
+    from swarmplan.collision.motion import MIN_STEP, motion_step
+
+    assert motion_step(2e-12) == MIN_STEP and motion_step(0.004) == 0.002
+    scene = write_scene(tmp_path, lambda d: d.update(collision={"link_margin": 1e-9}))
+    code, out, err = run_cli(capsys, ["plan", scene, "--out", tmp_path / "out", "--json"])
+    assert code == 0, err
+    plan = json.loads(out)
+    assert plan["ok"] and all(m["clear"] for m in plan["motions"])

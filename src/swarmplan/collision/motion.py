@@ -11,7 +11,8 @@ than the points move, so on an interval with end clearances ``c_a``, ``c_b`` and
     c(t) ≥ max(c_a − x, c_b − (D − x)) ≥ (c_a + c_b − D) / 2      (x: travel from the a end)
 
 (:func:`interval_bounds`). :func:`motion_clear` samples every line so that ``D ≤ step``
-(``step = link_margin / 2``, 1 mm for a zero margin; :func:`motion_samples`), checks every sample
+(``step = link_margin / 2``, at least :data:`MIN_STEP`, 1 mm for a zero margin;
+:func:`motion_samples`), checks every sample
 with the whole arm, and then splits every interval whose bound is below ``link_margin`` at its
 midpoint, up to :data:`MAX_BISECTIONS` times. A motion is clear only when every sample is clear
 and every interval's bound reaches ``link_margin``: the clearance is then at least
@@ -43,6 +44,12 @@ import numpy as np
 
 DEFAULT_STEP = 1e-3
 """Largest point displacement between samples when ``link_margin`` is 0 [m]."""
+
+MIN_STEP = 5e-5
+"""Smallest sampling step [m] (0.05 mm, for a ``link_margin`` under 0.1 mm). Decision: the step
+only sets where the proof starts (intervals whose bound falls short are bisected), so a finer one
+proves nothing more; ``link_margin = 1e-9`` mm asked for 1.9e12 samples (13.8 TiB) on one
+motion. The self pairs' margin and the inflated margins follow the step, so every proof holds."""
 
 MAX_BISECTIONS = 12
 """How many times an interval whose clearance bound is below ``link_margin`` may be halved."""
@@ -138,8 +145,8 @@ def motion_samples(
 
 
 def motion_step(link_margin: float) -> float:
-    """The sampling step: ``link_margin / 2``, or 1 mm for a zero margin [m]."""
-    return link_margin / 2.0 if link_margin > 0 else DEFAULT_STEP
+    """The sampling step [m]: ``link_margin / 2``, at least :data:`MIN_STEP`; 1 mm at margin 0."""
+    return max(link_margin / 2.0, MIN_STEP) if link_margin > 0 else DEFAULT_STEP
 
 
 def interval_bounds(c_a: np.ndarray, c_b: np.ndarray, travel: np.ndarray) -> np.ndarray:

@@ -131,3 +131,38 @@ STUDY_WORKERS = SizeLimit(256)
 """Most local worker processes of ``swarmplan study``."""
 VIEW_FRAMES = SizeLimit(1_000_000, 2_000.0, "per keyframe")
 """Most animation keyframes of ``swarmplan view``."""
+
+
+TRAJECTORY_BYTES_PER_VALUE = 40.0
+"""Memory one value of a ``trajectory.csv`` row takes while the file is made [bytes] (the samples,
+their display copies and the text; measured 630 bytes a row of 17 values for the 5-joint arm at
+10.8 million rows, 2026-12-21)."""
+
+
+def check_trajectory_rows(
+    rows: int, nq: int, cycle_s: float, rate_hz: float, *, file: str | None = None
+) -> None:
+    """Refuse a ``trajectory.csv`` whose rows would not fit in :data:`MEMORY_BUDGET_BYTES`.
+
+    Args:
+        rows: Rows the file would hold.
+        nq: Moving joints (a row holds time, motion and ``3 nq`` joint values).
+        cycle_s: The timed cycle, dwells included [s].
+        rate_hz: The sampling rate [Hz].
+        file: The scene file, for the message.
+
+    Raises:
+        InputError: Over the budget (exit 2), naming ``[plan] rate_hz`` and what else to change.
+    """
+    per_row = TRAJECTORY_BYTES_PER_VALUE * (2 + 3 * nq)
+    bound = int(MEMORY_BUDGET_BYTES // per_row)
+    if rows <= bound:
+        return
+    raise InputError(
+        f"trajectory.csv would hold {rows} rows (a {cycle_s:.6g} s cycle at {rate_hz:g} Hz), "
+        f"about {_bytes(rows * per_row)} of memory; at most {bound} rows (about "
+        f"{_bytes(MEMORY_BUDGET_BYTES)}): lower rate_hz or [plan] dwell, or raise [robot] "
+        "max_velocity / max_acceleration",
+        file=file,
+        field="plan.rate_hz",
+    )

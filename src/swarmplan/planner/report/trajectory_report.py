@@ -21,6 +21,7 @@ import numpy as np
 
 from swarmplan.planner.result import Plan
 from swarmplan.planner.timing.trajectory import MotionTiming, Trajectory
+from swarmplan.scene.limits import check_trajectory_rows
 
 CSV_NAME = "trajectory.csv"
 PLOT_NAME = "trajectory.png"
@@ -86,9 +87,22 @@ def trajectory_fields(plan: Plan) -> dict:
 
 
 def trajectory_csv(plan: Plan) -> str:
-    """``trajectory.csv`` (see the module docstring)."""
+    """``trajectory.csv`` (see the module docstring).
+
+    Raises:
+        InputError: The file would not fit in the memory budget
+            (:func:`~swarmplan.scene.limits.check_trajectory_rows`), before it is made.
+    """
     trajectory = plan.trajectory
     assert trajectory is not None
+    rows = trajectory.uniform_rows()
+    check_trajectory_rows(
+        rows,
+        trajectory.limits.nq,
+        trajectory.cycle_time_s,
+        trajectory.rate_hz,
+        file=str(plan.scene.path),
+    )
     t, q, qd, qdd, motion = trajectory.sample_uniform()
     names = plan.scene.robot.joint_names
     units = _units(plan)

@@ -153,8 +153,16 @@ class Trajectory:
             ``(t, q, qd, qdd, motion)`` (see :meth:`sample`).
         """
         rate = self.rate_hz if rate_hz is None else float(rate_hz)
+        t = np.arange(self.uniform_rows(rate)) / rate
+        return (t, *self.sample(t))
+
+    def uniform_rows(self, rate_hz: float | None = None) -> int:
+        """Samples :meth:`sample_uniform` returns, ``⌈cycle · rate_hz⌉ + 1``, without making them.
+
+        Args:
+            rate_hz: Sampling rate [Hz] (default: :attr:`rate_hz`).
+        """
+        rate = self.rate_hz if rate_hz is None else float(rate_hz)
         if not rate > 0:
             raise ValueError(f"rate_hz must be positive, got {rate}")
-        n = int(np.ceil(self.cycle_time_s * rate - 1e-9))
-        t = np.arange(n + 1) / rate
-        return (t, *self.sample(t))
+        return int(np.ceil(self.cycle_time_s * rate - 1e-9)) + 1
