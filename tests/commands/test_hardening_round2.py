@@ -227,3 +227,38 @@ def test_a_tiny_link_margin_samples_at_the_smallest_step(tmp_path, capsys):
     assert code == 0, err
     plan = json.loads(out)
     assert plan["ok"] and all(m["clear"] for m in plan["motions"])
+
+
+def _chain_urdf(n: int) -> str:
+    links = ['<link name="base"/>']
+    joints = []
+    for i in range(n):
+        links.append(
+            f'<link name="l{i}"><collision><origin xyz="0 0 0.05"/><geometry>'
+            '<cylinder radius="0.01" length="0.1"/></geometry></collision></link>'
+        )
+        parent = f"l{i - 1}" if i else "base"
+        joints.append(
+            f'<joint name="j{i}" type="revolute"><parent link="{parent}"/>'
+            f'<child link="l{i}"/><origin xyz="0 0 0.1"/><axis xyz="0 1 0"/>'
+            '<limit lower="-1" upper="1" effort="1" velocity="1"/></joint>'
+        )
+    return f'<robot name="chain">{"".join(links + joints)}</robot>'
+
+
+def test_a_300_joint_chain_is_refused_before_pinocchio_allocates_for_it(tmp_path, capsys):
+    # pin.Model.createData of 300 joints is 1.7 GB; `check` took 3.6 GB
+    (tmp_path / "chain.urdf").write_text(_chain_urdf(300))
+
+    def change(d):
+        d["robot"].update(urdf="chain.urdf", ee_frame="l299", start=[0] * 300)
+
+    scene = write_scene(tmp_path, change)
+    code, _, err = run_cli(capsys, ["check", scene])
+    assert code == 2
+    assert_one_line(err, f"{scene}: robot.urdf:", "has 300 joints", "at most 64")
+    (tmp_path / "chain.urdf").write_text(_chain_urdf(64))  # the most it takes: loads
+    argv = ["fk", tmp_path / "chain.urdf", "--frame", "l63", "--json", "--deg", *["0"] * 64]
+    code, out, err = run_cli(capsys, argv)
+    assert code == 0, err
+    assert json.loads(out)["position"][2] == pytest.approx(64 * 100.0)  # mm: 64 links of 0.1 m

@@ -40,6 +40,13 @@ def joint_unit_factor(kind: str, metres_per_unit: float, to_si: bool = False) ->
     return metres_per_unit if to_si else 1.0 / metres_per_unit
 
 
+MAX_JOINTS = 64
+"""Most joints a robot's model may have (locked ones included; 7-DoF arms and mobile manipulators
+have far fewer). Decision: ``pin.Model.createData`` allocates about 68 MB at 100 joints and
+1.7 GB at 300 (measured, growing as n³), and a robot makes several; a 300-joint URDF chain took
+3.6 GB in ``swarmplan check``."""
+
+
 class Robot:
     """A serial arm: reduced Pinocchio model, collision and visual geometry, end-effector frame.
 
@@ -78,6 +85,12 @@ class Robot:
         self.name = name
         self.urdf_facts = urdf_facts or UrdfFacts()
         self.source = source or name
+        if model.njoints - 1 > MAX_JOINTS:
+            raise RobotError(
+                f"robot {self.source} has {model.njoints - 1} joints; swarmplan handles at most "
+                f"{MAX_JOINTS} (Pinocchio's data for n joints grows as n³: 68 MB at 100 joints, "
+                "1.7 GB at 300)"
+            )
         self.srdf_path = srdf_path
         self.urdf_path = urdf_path
         locked = dict(locked or {})
