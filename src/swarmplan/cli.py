@@ -31,7 +31,7 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 from swarmplan import __version__
-from swarmplan.errors import SwarmplanError, UsageError
+from swarmplan.errors import InputError, SwarmplanError, UsageError
 
 COMMANDS = ("urdf", "check", "fk", "collide", "order", "study", "ik", "plan", "view")
 """Sub-commands, in the order ``--help`` lists them."""
@@ -58,7 +58,32 @@ def build_parser() -> ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=ArgumentParser)
     for name in COMMANDS:
         importlib.import_module(f"swarmplan.commands.{name}").register(sub)
+    for command in sub.choices.values():
+        command.add_argument("--max-memory", metavar="GIB", type=float, help=MEMORY_HELP)
     return parser
+
+
+MEMORY_HELP = (
+    "memory budget in GiB (default 2): a size setting, trajectory.csv or viewer animation that "
+    "would need more is refused before it is allocated, naming the field"
+)
+
+
+def _memory_gib(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"expected a number of GiB, got {text!r}", field="--max-memory") from None
+
+
+def _set_memory_budget(words: list[str]) -> None:
+    """Set the process's memory budget from ``--max-memory`` (the default when not given)."""
+    from swarmplan.scene import limits
+
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--max-memory", type=_memory_gib, default=limits.DEFAULT_MEMORY_GIB)
+    known, _ = pre.parse_known_args(words)
+    limits.set_memory_budget(known.max_memory)
 
 
 def _one_line(text: object) -> str:
@@ -98,6 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 warnings.simplefilter("ignore")
             parser = build_parser()
             parser.help_for = name
+            _set_memory_budget(words)  # before the other options: their sizes are checked on it
             args = parser.parse_args(words)  # argument types may raise InputError (e.g. --seed)
             if not getattr(args, "func", None):
                 raise UsageError(f"give a command: {', '.join(COMMANDS)} (see 'swarmplan --help')")

@@ -262,3 +262,34 @@ def test_a_300_joint_chain_is_refused_before_pinocchio_allocates_for_it(tmp_path
     code, out, err = run_cli(capsys, argv)
     assert code == 0, err
     assert json.loads(out)["position"][2] == pytest.approx(64 * 100.0)  # mm: 64 links of 0.1 m
+
+
+def test_max_memory_sets_the_budget_of_every_estimate(tmp_path, capsys):
+    def change(d, iterations=1000):
+        d["targets"]["points"] = ONE_TARGET
+        d["plan"] = {"free_iterations": iterations, "rate_hz": 1000, "dwell": 2}
+
+    # 1 MiB: 10000 free-motion tree nodes (4 MB) no longer fit, nor the one-target plan's
+    # trajectory.csv at 1 kHz with a 2 s dwell (about 3000 rows of 680 bytes)
+    scene = write_scene(tmp_path, lambda d: change(d, 10000))
+    argv = ["plan", scene, "--out", tmp_path / "out", "--max-memory", "0.001"]
+    code, _, err = run_cli(capsys, argv)
+    assert code == 2
+    assert_one_line(err, "plan.free_iterations: 10000 would take about 4 MB")
+    scene = write_scene(tmp_path, change)
+    code, _, err = run_cli(capsys, argv)
+    assert code == 2
+    assert_one_line(err, "plan.rate_hz: trajectory.csv would hold", "(about 1.07 MB)")
+    three = write_scene(tmp_path, lambda d: d.update(plan={"free_iterations": 100}), "three.toml")
+    argv = ["order", three, "--ants", "3000", "--max-memory", "0.0001"]  # 107 kB
+    code, _, err = run_cli(capsys, argv)
+    assert code == 2
+    assert_one_line(err, "--ants: 3000 would take about", "(about 107 kB)")
+    for bad in ("0", "-1", "nan", "inf", "2000", "lots"):
+        code, _, err = run_cli(capsys, ["check", scene, "--max-memory", bad])
+        assert code == 2
+        assert_one_line(err, "swarmplan check: error: --max-memory: expected")
+    from swarmplan.scene import limits
+
+    assert run_cli(capsys, ["check", scene])[0] == 0  # and the default is back
+    assert limits.MEMORY_BUDGET_BYTES == 2 * 2**30

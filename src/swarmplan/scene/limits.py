@@ -18,8 +18,30 @@ from swarmplan.errors import InputError
 if TYPE_CHECKING:
     from swarmplan.io.fields import Fields
 
-MEMORY_BUDGET_BYTES = 2 * 2**30
-"""Most memory one size setting may make a solver allocate [bytes] (2 GiB)."""
+DEFAULT_MEMORY_GIB = 2.0
+"""The memory budget when none is given [GiB]."""
+
+MAX_MEMORY_GIB = 1024.0
+"""Largest memory budget accepted [GiB]."""
+
+MEMORY_BUDGET_BYTES = int(DEFAULT_MEMORY_GIB * 2**30)
+"""Most memory one size setting may make a stage allocate [bytes] (2 GiB; the commands'
+``--max-memory`` sets it for their process through :func:`set_memory_budget`)."""
+
+
+def set_memory_budget(gib: float) -> None:
+    """Set :data:`MEMORY_BUDGET_BYTES` to ``gib`` GiB (the commands' ``--max-memory``).
+
+    Raises:
+        InputError: Not a number in (0, :data:`MAX_MEMORY_GIB`] (exit 2).
+    """
+    global MEMORY_BUDGET_BYTES
+    if not 0 < gib <= MAX_MEMORY_GIB:  # NaN fails too
+        raise InputError(
+            f"expected a memory budget in GiB above 0 and at most {MAX_MEMORY_GIB:g}, got {gib}",
+            field="--max-memory",
+        )
+    MEMORY_BUDGET_BYTES = int(gib * 2**30)
 
 
 @dataclass(frozen=True)
