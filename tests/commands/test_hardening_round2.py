@@ -7,6 +7,7 @@ Each test names the case it covers; the scenes are the small valid scene of the 
 from __future__ import annotations
 
 import json
+import os
 
 import pytest
 
@@ -293,3 +294,25 @@ def test_max_memory_sets_the_budget_of_every_estimate(tmp_path, capsys):
 
     assert run_cli(capsys, ["check", scene])[0] == 0  # and the default is back
     assert limits.MEMORY_BUDGET_BYTES == 2 * 2**30
+
+
+@pytest.mark.parametrize("kind", ["fifo", "huge"])
+def test_a_mesh_obstacle_file_is_read_only_if_regular_and_bounded(tmp_path, capsys, kind):
+    # trimesh blocked forever on a FIFO and read any size
+    from swarmplan.scene.shapes import MAX_MESH_BYTES
+
+    mesh = tmp_path / "part.stl"
+    if kind == "fifo":
+        os.mkfifo(mesh)
+    else:
+        with open(mesh, "wb") as handle:
+            handle.truncate(MAX_MESH_BYTES + 1)  # sparse: no disk used
+
+    def change(d):
+        d["obstacles"] = [{"type": "mesh", "file": "part.stl", "position": [600, 0, 0]}]
+
+    scene = write_scene(tmp_path, change)
+    code, _, err = run_cli(capsys, ["collide", scene])
+    assert code == 2
+    why = "is not a regular file" if kind == "fifo" else "more than the 64 MiB allowed"
+    assert_one_line(err, f"{scene}: obstacles[0].file: mesh {mesh} ", why)

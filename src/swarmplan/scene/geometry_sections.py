@@ -59,8 +59,12 @@ def parse_obstacle(item: Fields, index: int, base: Path, s: float) -> Obstacle:
         shape = Sphere(name, center, radius)
     else:
         path = item.path_value("file", base)
-        if not path.is_file():
+        if not path.exists():
             raise item.fail("file", f"mesh file not found: {path}")
+        if not path.is_file():
+            raise item.fail(
+                "file", f"mesh {path} is not a regular file; give an STL, OBJ, PLY, OFF or GLB file"
+            )
         scale = item.number("scale", 1.0, positive=True, maximum=1e6) * s
         position = item.length_vector("position", s, 3, [0.0, 0.0, 0.0])
         rpy = np.deg2rad(_angles(item, "rpy_deg"))

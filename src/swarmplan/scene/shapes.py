@@ -15,18 +15,23 @@ classes take their lengths in the unit the scene is built in (``units="mm"``: mi
 
 from __future__ import annotations
 
+import io
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from swarmplan.errors import SceneError
+from swarmplan.errors import InputError, SceneError
 from swarmplan.geometry import homogeneous, rotation_from_rpy
+from swarmplan.io.files import read_file_bytes
 from swarmplan.io.interrupts import import_guarded
 
 if TYPE_CHECKING:
     import trimesh
+
+MAX_MESH_BYTES = 64 * 2**20
+"""Largest mesh obstacle file read [bytes] (64 MiB: a binary STL of 1.4 million triangles)."""
 
 
 @dataclass(frozen=True)
@@ -129,8 +134,13 @@ def load_mesh(shape: Mesh, index: int, scene_file: str | Path | None = None) -> 
     """
     trimesh = import_guarded("trimesh")  # on first use: its import guards catch Ctrl-C
     where = {"file": str(scene_file) if scene_file else None, "field": f"obstacles[{index}].file"}
+    try:  # a regular file of bounded size (a FIFO would block trimesh, a huge file fill memory)
+        data = read_file_bytes(Path(shape.file), InputError, MAX_MESH_BYTES, "a mesh file")
+    except InputError as exc:
+        raise SceneError(f"mesh {shape.file} {exc.message}", **where) from None
     try:
-        mesh = trimesh.load(str(shape.file), force="mesh")
+        suffix = Path(shape.file).suffix.lower().lstrip(".")
+        mesh = trimesh.load(io.BytesIO(data), file_type=suffix, force="mesh")
     except Exception as exc:  # trimesh raises many types (ValueError, NotImplementedError, ...)
         raise SceneError(f"cannot read {shape.file} as a mesh: {exc}", **where) from None
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
