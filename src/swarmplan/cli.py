@@ -78,12 +78,12 @@ def _memory_gib(text: str) -> float:
 
 def _set_memory_budget(words: list[str]) -> None:
     """Set the process's memory budget from ``--max-memory`` (the default when not given)."""
-    from swarmplan.scene import limits
+    from swarmplan.io import memory
 
     pre = argparse.ArgumentParser(add_help=False)
-    pre.add_argument("--max-memory", type=_memory_gib, default=limits.DEFAULT_MEMORY_GIB)
+    pre.add_argument("--max-memory", type=_memory_gib, default=memory.DEFAULT_GIB)
     known, _ = pre.parse_known_args(words)
-    limits.set_memory_budget(known.max_memory)
+    memory.set_budget(known.max_memory)
 
 
 def _one_line(text: object) -> str:

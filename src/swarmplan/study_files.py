@@ -11,7 +11,7 @@ import stat
 from pathlib import Path
 
 from swarmplan.errors import InputError
-from swarmplan.io import files, strict_json
+from swarmplan.io import files, memory, strict_json
 from swarmplan.study import RunRecord
 from swarmplan.tour import TourProblem
 
@@ -26,7 +26,8 @@ def read_runs(path: Path, scale: float, problem: TourProblem) -> tuple[list[RunR
     an empty history, an order that is not a tour of the scene's targets, a length that is not
     its order's length on this scene within :data:`RECORD_LENGTH_RTOL`) is dropped, and its
     run is done again; the file is then rewritten without it (atomically), so that appending
-    keeps it valid JSON lines. A run recorded twice keeps its first record.
+    keeps it valid JSON lines. A run recorded twice keeps its first record. The file is read
+    only up to a quarter of the memory budget (:func:`~swarmplan.io.memory.budget_bytes`).
     """
     if not path.exists():
         return [], 0
@@ -34,7 +35,8 @@ def read_runs(path: Path, scale: float, problem: TourProblem) -> tuple[list[RunR
         raise InputError("is not a regular file; use another --out", file=str(path))
     records: dict[tuple[int, int], RunRecord] = {}
     bad = 0
-    for raw in path.read_bytes().split(b"\n"):
+    data = files.read_file_bytes(path, InputError, memory.budget_bytes() // 4, "runs.jsonl")
+    for raw in data.split(b"\n"):
         if not raw.strip():
             continue
         try:
@@ -62,7 +64,7 @@ def read_config(path: Path) -> dict | None:
         return None
     fix = "delete the folder or use another --out"
     try:
-        config = json.loads(path.read_bytes().decode("utf-8"))
+        config = json.loads(files.read_file_bytes(path, InputError, 2**20, "study.json").decode())
     except (ValueError, RecursionError):
         raise InputError(
             f"not a study's settings (unreadable JSON); {fix}", file=str(path)

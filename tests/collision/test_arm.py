@@ -325,3 +325,16 @@ def test_coarse_to_fine_check_is_sound_and_complete(robot):
             assert check.clear.all() and check.min_distance.min() >= margin - 1e-9
         verdicts.append(fast)
     assert 5 <= sum(verdicts) <= 25  # both verdicts are exercised
+
+
+def test_a_motion_whose_samples_would_not_fit_in_memory_is_refused_before_they_are_made():
+    # a 6-joint arm with 1 km lever arms turning each joint once, at the 0.05 mm step: 7.5e8
+    # samples (192 GB); a metre-sized arm's motion fits
+    from swarmplan.collision.motion import MIN_STEP
+    from swarmplan.errors import InputError
+
+    W = np.array([np.zeros(6), np.full(6, 2 * np.pi)])
+    with pytest.raises(InputError, match=r"collision\.link_margin: checking a motion that sweeps"):
+        motion_samples(W, np.full(6, 1000.0), MIN_STEP)
+    Q, _, _ = motion_samples(W, np.full(6, 0.5), MIN_STEP)
+    assert len(Q) == int(np.ceil(6 * 0.5 * 2 * np.pi / MIN_STEP)) + 1

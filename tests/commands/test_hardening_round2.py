@@ -290,10 +290,10 @@ def test_max_memory_sets_the_budget_of_every_estimate(tmp_path, capsys):
         code, _, err = run_cli(capsys, ["check", scene, "--max-memory", bad])
         assert code == 2
         assert_one_line(err, "swarmplan check: error: --max-memory: expected")
-    from swarmplan.scene import limits
+    from swarmplan.io import memory
 
     assert run_cli(capsys, ["check", scene])[0] == 0  # and the default is back
-    assert limits.MEMORY_BUDGET_BYTES == 2 * 2**30
+    assert memory.budget_bytes() == 2 * 2**30
 
 
 @pytest.mark.parametrize("kind", ["fifo", "huge"])

@@ -42,17 +42,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarmplan.errors import InputError
+from swarmplan.io.memory import budget_bytes, format_bytes
+
 DEFAULT_STEP = 1e-3
 """Largest point displacement between samples when ``link_margin`` is 0 [m]."""
 
 MIN_STEP = 5e-5
-"""Smallest sampling step [m] (0.05 mm, for a ``link_margin`` under 0.1 mm). Decision: the step
-only sets where the proof starts (intervals whose bound falls short are bisected), so a finer one
-proves nothing more; ``link_margin = 1e-9`` mm asked for 1.9e12 samples (13.8 TiB) on one
-motion. The self pairs' margin and the inflated margins follow the step, so every proof holds."""
+"""Smallest sampling step [m] (a ``link_margin`` under 0.1 mm). Decision: a finer step proves
+nothing more (short intervals are bisected anyway), and 1e-9 mm asked 13.8 TiB for one motion;
+the self and inflated margins follow the step, so every proof holds."""
 
 MAX_BISECTIONS = 12
 """How many times an interval whose clearance bound is below ``link_margin`` may be halved."""
+
+SAMPLE_COPIES = 4
+"""Copies of a motion's samples alive at once in its check (the memory estimate's factor)."""
 
 BOUND_TOLERANCE = 1e-9
 """A bound this far below ``link_margin`` still counts as reaching it [m] (coal's collision test
@@ -134,14 +139,31 @@ def motion_samples(
     W = np.atleast_2d(np.asarray(waypoints, dtype=float))
     if step <= 0:
         raise ValueError(f"step must be positive, got {step}")
+    travels = segment_travel(W, levers)
+    counts = np.maximum(1, np.ceil(travels / step))
+    _check_samples(float(counts.sum()), W.shape[1], float(travels.sum()), step)
     Qs, segs, ts = [W[:1]], [np.zeros(1, int)], [np.zeros(1)]
-    for s, travel in enumerate(segment_travel(W, levers)):
-        n = max(1, int(np.ceil(travel / step)))
+    for s, count in enumerate(counts):
+        n = int(count)
         t = np.arange(1, n + 1) / n
         Qs.append(W[s] + t[:, None] * (W[s + 1] - W[s]))
         segs.append(np.full(n, s))
         ts.append(t)
     return np.concatenate(Qs), np.concatenate(segs), np.concatenate(ts)
+
+
+def _check_samples(count: float, nq: int, travel: float, step: float) -> None:
+    """Refuse (exit 2) a motion whose samples would not fit in the memory budget."""
+    need = count * (nq + 2) * 8.0 * SAMPLE_COPIES
+    if need <= budget_bytes():
+        return
+    raise InputError(
+        f"checking a motion that sweeps {travel:.4g} m of link travel at a {step * 1e3:.3g} mm "
+        f"step takes {count:.3g} samples, about {format_bytes(need)}, more than the memory "
+        f"budget ({format_bytes(budget_bytes())}, --max-memory); raise the link "
+        "margin (the step is half of it) or check that the arm's lengths are in the scene's unit",
+        field="collision.link_margin",
+    )
 
 
 def motion_step(link_margin: float) -> float:

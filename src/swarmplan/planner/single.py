@@ -9,7 +9,9 @@ blocked and the targets are ordered again (``[plan] repair_tour``,
 configurations, so it blocks edges other configurations could take: the ``sets`` method is the
 default; this one is the baseline ``scripts/bench_plan.py`` measures against, and what a plan
 falls back to when some target has no clear configuration at all (its report then names the
-target and how close it comes).
+target and how close it comes). The fallback does not repair the tour (``repair=False``): the job
+is already impossible, and screening every edge took over 600 s on 150 targets only to report
+the same target.
 """
 
 from __future__ import annotations
@@ -51,14 +53,10 @@ def plan_single(
         notes: Problems found before (added to the plan's own).
         rescue_cache: Candidate configurations by target, shape (M, nq) each, for the
             clearance rescue (:func:`~swarmplan.planner.configurations.chain.rescue`, which
-            works on a copy): a target found here is
-            not searched again. The sets method's fallback passes its configuration sets
-            (each the clear configurations found, or the clearest one), so the chain picks the
-            clear candidate of least movement among them instead of running the rescue's QPSO.
-        repair: Whether ``[plan] repair_tour`` may block edges and order again. The sets
-            method's fallback passes False: a target with no clear configuration already makes
-            the job impossible, and on a large scene screening every edge of every candidate
-            tour took longer than 600 s (150 targets) only to report the same target.
+            works on a copy): a target found here is not searched again. The sets method's
+            fallback passes its sets, so the chain picks the clear candidate of least movement
+            among them instead of running the rescue's QPSO.
+        repair: Whether ``[plan] repair_tour`` may block edges and order again (see above).
     """
     settings, checker = scene.plan, world.checker
     segment_optimum = None

@@ -14,34 +14,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from swarmplan.errors import InputError
+from swarmplan.io.memory import budget_bytes, format_bytes
 
 if TYPE_CHECKING:
     from swarmplan.io.fields import Fields
-
-DEFAULT_MEMORY_GIB = 2.0
-"""The memory budget when none is given [GiB]."""
-
-MAX_MEMORY_GIB = 1024.0
-"""Largest memory budget accepted [GiB]."""
-
-MEMORY_BUDGET_BYTES = int(DEFAULT_MEMORY_GIB * 2**30)
-"""Most memory one size setting may make a stage allocate [bytes] (2 GiB; the commands'
-``--max-memory`` sets it for their process through :func:`set_memory_budget`)."""
-
-
-def set_memory_budget(gib: float) -> None:
-    """Set :data:`MEMORY_BUDGET_BYTES` to ``gib`` GiB (the commands' ``--max-memory``).
-
-    Raises:
-        InputError: Not a number in (0, :data:`MAX_MEMORY_GIB`] (exit 2).
-    """
-    global MEMORY_BUDGET_BYTES
-    if not 0 < gib <= MAX_MEMORY_GIB:  # NaN fails too
-        raise InputError(
-            f"expected a memory budget in GiB above 0 and at most {MAX_MEMORY_GIB:g}, got {gib}",
-            field="--max-memory",
-        )
-    MEMORY_BUDGET_BYTES = int(gib * 2**30)
 
 
 @dataclass(frozen=True)
@@ -62,14 +38,7 @@ class SizeLimit:
         """The largest value accepted: the hard maximum or what fits in the memory budget."""
         if self.bytes_each <= 0:
             return self.maximum
-        return max(1, min(self.maximum, int(MEMORY_BUDGET_BYTES // self.bytes_each)))
-
-
-def _bytes(n: float) -> str:
-    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
-        if n >= size:
-            return f"{n / size:.3g} {unit}"
-    return f"{n:.0f} bytes"
+        return max(1, min(self.maximum, int(budget_bytes() // self.bytes_each)))
 
 
 def check_size(value: int, limit: SizeLimit, *, field: str, file: str | None = None) -> int:
@@ -88,10 +57,10 @@ def check_size(value: int, limit: SizeLimit, *, field: str, file: str | None = N
     if value <= bound:
         return value
     if limit.bytes_each > 0:
-        need = _bytes(value * limit.bytes_each)
-        fit = _bytes(MEMORY_BUDGET_BYTES)
+        need = format_bytes(value * limit.bytes_each)
+        fit = format_bytes(budget_bytes())
         raise InputError(
-            f"{value} would take about {need} of memory ({_bytes(limit.bytes_each)} "
+            f"{value} would take about {need} of memory ({format_bytes(limit.bytes_each)} "
             f"{limit.each}); at most {bound} (about {fit})",
             file=file,
             field=field,
@@ -164,7 +133,9 @@ their display copies and the text; measured 630 bytes a row of 17 values for the
 def check_trajectory_rows(
     rows: int, nq: int, cycle_s: float, rate_hz: float, *, file: str | None = None
 ) -> None:
-    """Refuse a ``trajectory.csv`` whose rows would not fit in :data:`MEMORY_BUDGET_BYTES`.
+    """Refuse a ``trajectory.csv`` whose rows would not fit in the memory budget.
+
+    The budget is :func:`~swarmplan.io.memory.budget_bytes` (``--max-memory``).
 
     Args:
         rows: Rows the file would hold.
@@ -177,13 +148,13 @@ def check_trajectory_rows(
         InputError: Over the budget (exit 2), naming ``[plan] rate_hz`` and what else to change.
     """
     per_row = TRAJECTORY_BYTES_PER_VALUE * (2 + 3 * nq)
-    bound = int(MEMORY_BUDGET_BYTES // per_row)
+    bound = int(budget_bytes() // per_row)
     if rows <= bound:
         return
     raise InputError(
         f"trajectory.csv would hold {rows} rows (a {cycle_s:.6g} s cycle at {rate_hz:g} Hz), "
-        f"about {_bytes(rows * per_row)} of memory; at most {bound} rows (about "
-        f"{_bytes(MEMORY_BUDGET_BYTES)}): lower rate_hz or [plan] dwell, or raise [robot] "
+        f"about {format_bytes(rows * per_row)} of memory; at most {bound} rows (about "
+        f"{format_bytes(budget_bytes())}): lower rate_hz or [plan] dwell, or raise [robot] "
         "max_velocity / max_acceleration",
         file=file,
         field="plan.rate_hz",
