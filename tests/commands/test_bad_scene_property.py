@@ -104,6 +104,7 @@ def mutate(doc: dict, dotted: str, value) -> dict:
 
 @settings(
     max_examples=60,
+    derandomize=True,  # the same examples every run (a seeded generator)
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
