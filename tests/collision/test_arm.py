@@ -338,3 +338,23 @@ def test_a_motion_whose_samples_would_not_fit_in_memory_is_refused_before_they_a
         motion_samples(W, np.full(6, 1000.0), MIN_STEP)
     Q, _, _ = motion_samples(W, np.full(6, 0.5), MIN_STEP)
     assert len(Q) == int(np.ceil(6 * 0.5 * 2 * np.pi / MIN_STEP)) + 1
+
+
+def test_the_checks_are_counted(checker):
+    from swarmplan.collision import queries
+
+    rng = np.random.default_rng(5)
+    lo, hi = checker.robot.lower, checker.robot.upper
+    pairs = len(checker._distance_model.collisionPairs)
+    before = queries.COUNT.copy()
+    checker.check_batch(rng.uniform(lo, hi, (3, len(lo))))  # a small batch: every pair computed
+    assert queries.since(before) == queries.QueryCount(3, 3 * pairs)
+    before = queries.COUNT.copy()
+    Q = rng.uniform(lo, hi, (200, len(lo)))
+    checker.check_batch(Q, distances=False)
+    checker.is_clear(Q[0])
+    assert queries.since(before) == queries.QueryCount(201, 0)
+    before = queries.COUNT.copy()
+    checker.check_batch(Q)  # bounds skip most pairs: between one and all of them per config
+    made = queries.since(before)
+    assert made.configurations == 200 and 200 <= made.distances < 200 * pairs

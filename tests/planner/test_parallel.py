@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from swarmplan.collision import queries
 from swarmplan.commands import plan as plan_command
 from swarmplan.planner.configurations import parallel
 from swarmplan.planner.seeds import Seeds
@@ -20,10 +21,14 @@ def test_workers_give_the_same_sets():
     n = len(scene.targets)
     assert n >= parallel.PARALLEL_MIN_TARGETS  # so the pool is really used
     steps = []
+    before = queries.COUNT.copy()
     alone = parallel.configuration_sets(world, scene, seeds, range(n), workers=1)
+    checked_alone, before = queries.since(before), queries.COUNT.copy()
     shared = parallel.configuration_sets(
         world, scene, seeds, range(n), 2, lambda d, t: steps.append((d, t))
     )
+    # the workers' checks are counted in this process, the same as when it does them itself
+    assert queries.since(before) == checked_alone and checked_alone.distances > 0
     assert list(shared) == list(range(n))
     assert steps == [(k, n) for k in range(1, n + 1)]
     for i in range(n):

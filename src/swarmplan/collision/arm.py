@@ -63,6 +63,7 @@ from swarmplan.collision.motion import (
     motion_step,
 )
 from swarmplan.collision.obstacles import CoalObstacle
+from swarmplan.collision.queries import COUNT
 
 PARALLEL_MIN_BATCH = 4096
 """Smallest batch checked with several threads: below it, waking OpenMP threads costs more
@@ -228,6 +229,7 @@ class ArmChecker:
     def _closest_obstacle(self, q: np.ndarray) -> tuple[float, int, int]:
         dm, dd = self._distance_model, self._distance_data
         k = pin.computeDistances(self._model, self._data, dm, dd, q)
+        COUNT.distances += len(dm.collisionPairs)
         pair = dm.collisionPairs[k]
         return float(dd.distanceResults[k].min_distance), pair.first, pair.second
 
@@ -235,12 +237,14 @@ class ArmChecker:
         """Whether one configuration ``q`` is clear (the booleans of :meth:`check`, fastest)."""
         q = self._check_q(q)
         gm, gd = self.geometry_model, self.geometry_data
+        COUNT.configurations += 1
         return not pin.computeCollisions(self._model, self._data, gm, gd, q, True)
 
     def check(self, q: np.ndarray) -> ConfigCheck:
         """Check one configuration ``q`` [rad or m]: clearance and the closest link/obstacle."""
         q = self._check_q(q)
         gm, gd = self.geometry_model, self.geometry_data
+        COUNT.configurations += 1
         pin.computeCollisions(self._model, self._data, gm, gd, q, False)
         hits = [k for k, r in enumerate(gd.collisionResults) if r.isCollision()]
         if self.obstacles:
@@ -287,6 +291,7 @@ class ArmChecker:
         """
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         threads = self.n_threads if len(Q) >= PARALLEL_MIN_BATCH else 1
+        COUNT.configurations += len(Q)
         hit = pin.computeCollisionsInParallel(
             threads, self._inflated_pool(level), np.asfortranarray(Q.T), True, False
         )
@@ -310,6 +315,7 @@ class ArmChecker:
         if n == 0:
             return ConfigsCheck(np.zeros(0, bool), np.zeros(0))
         threads = self.n_threads if n >= PARALLEL_MIN_BATCH else 1
+        COUNT.configurations += n
         hit = pin.computeCollisionsInParallel(
             threads, self._pool, np.asfortranarray(Q.T), True, False
         )
@@ -340,9 +346,11 @@ class ArmChecker:
             results = dd.distanceResults
             for i, q in enumerate(Q):
                 out[i] = results[pin.computeDistances(model, data, dm, dd, q)].min_distance
+            COUNT.distances += len(Q) * len(dm.collisionPairs)
             return out
         update, distance = pin.updateGeometryPlacements, pin.computeDistance
         inf = float("inf")
+        queries = 0
         for start in range(0, len(Q), BOUND_CHUNK):
             chunk = Q[start : start + BOUND_CHUNK]
             lower = self._bounds.lower(chunk)
@@ -355,9 +363,11 @@ class ArmChecker:
                     if bound >= best and bound > 0:
                         break
                     d = distance(dm, dd, k).min_distance
+                    queries += 1
                     if d < best:
                         best = d
                 out[start + i] = best
+        COUNT.distances += queries
         return out
 
     def motion_clear(self, waypoints: np.ndarray) -> MotionCheck:

@@ -48,6 +48,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from swarmplan.collision import queries
 from swarmplan.errors import InfeasibleError
 from swarmplan.ik import IKProblem, IKResult, SequenceResult, SequenceStep
 from swarmplan.planner.configurations.chain import rescue, solve_in_order
@@ -106,6 +107,7 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers:
             enough others).
     """
     stages = Stages(progress or silent)
+    before = queries.COUNT.copy()
     seeds = Seeds(order=scene.order.seed, ik=scene.ik.seed, run=seed)
     world = World.from_scene(scene, timed=stages.stage)
     if scene.plan.method == "single":
@@ -114,7 +116,9 @@ def plan(scene: Scene, seed: int = 0, progress: Progress | None = None, workers:
         result = _plan_sets(world, scene, seeds, stages, workers)
     with stages.stage("trajectory"):
         trajectory = time_plan(world, scene.plan, result.motions, stages)
-    return replace(result, trajectory=trajectory, timings=stages.timings)
+    made = queries.since(before)
+    checks = {"configurations": made.configurations, "distance_queries": made.distances}
+    return replace(result, trajectory=trajectory, timings=stages.timings, checks=checks)
 
 
 def _plan_sets(world: World, scene: Scene, seeds: Seeds, stages: Stages, workers: int) -> Plan:

@@ -98,6 +98,9 @@ class Plan:
             (``None``: it can, or elkai is not installed, or LKH found no tour).
         trajectory: The motions timed under the joint limits, with the cycle time
             (:mod:`~swarmplan.planner.timing.trajectory`); ``None`` until that stage has run.
+        checks: The whole-arm checks the plan made, worker processes included
+            (:mod:`~swarmplan.collision.queries`): ``configurations`` tested for collision and
+            exact link–obstacle ``distance_queries``.
     """
 
     scene: Scene
@@ -123,6 +126,7 @@ class Plan:
     ordering_length: float | None = None
     reference_length: float | None = None
     trajectory: Trajectory | None = None
+    checks: dict[str, int] = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:

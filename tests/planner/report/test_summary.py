@@ -145,7 +145,13 @@ def test_the_motion_table(text, planned, small_scene):
 def test_the_last_lines(text, planned):
     lines = text.splitlines()
     timings = planned.plan.timings
-    assert lines[-2] == "timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in timings.items())
+    assert lines[-3] == "timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in timings.items())
+    checks = planned.plan.checks
+    assert checks["configurations"] > 0 and checks["distance_queries"] > 0
+    assert lines[-2] == (
+        f"checks: {checks['configurations']} arm configurations tested, "
+        f"{checks['distance_queries']} exact distance queries"
+    )
     assert lines[-1] == "wrote out/plan.json, out/trajectory.csv"
     cycle = planned.plan.trajectory.cycle_time_s
     assert any(line.startswith(f"cycle time {cycle:.3f} s") for line in lines)

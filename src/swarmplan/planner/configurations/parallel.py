@@ -20,7 +20,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import as_completed
 
-from swarmplan.collision import DistanceMatrix
+from swarmplan.collision import DistanceMatrix, queries
 from swarmplan.io.worker_pool import spawned_pool
 from swarmplan.planner.configurations.sets import ConfigurationSet, configuration_set
 from swarmplan.planner.seeds import Seeds
@@ -40,10 +40,12 @@ def _start_worker(scene: Scene, matrix: DistanceMatrix, seeds: Seeds, filters: l
     _WORKER = (World.from_scene(scene, matrix, n_threads=1), scene, seeds)
 
 
-def _worker_set(index: int) -> ConfigurationSet:
+def _worker_set(index: int) -> tuple[ConfigurationSet, queries.QueryCount]:
     assert _WORKER is not None, "the worker was not started"
     world, scene, seeds = _WORKER
-    return configuration_set(world, scene.plan, scene.ik, seeds, index)
+    before = queries.COUNT.copy()
+    found = configuration_set(world, scene.plan, scene.ik, seeds, index)
+    return found, queries.since(before)
 
 
 def configuration_sets(
@@ -83,7 +85,8 @@ def configuration_sets(
     ) as pool:
         futures = {pool.submit(_worker_set, i): i for i in indices}
         for future in as_completed(futures):
-            sets[futures[future]] = future.result()
+            sets[futures[future]], checks = future.result()
+            queries.add(checks)  # the plan counts the workers' checks too
             if on_done is not None:
                 on_done(len(sets), total)
     return {i: sets[i] for i in indices}

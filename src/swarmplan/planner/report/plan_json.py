@@ -103,6 +103,7 @@ def plan_dict(plan: Plan, out_dir: Path | None = None) -> dict:
         "ok": plan.ok,
         "problems": list(plan.problems),
         "seed": plan.seed,
+        "checks": dict(plan.checks),
         "timings_s": {k: round(v, 4) for k, v in plan.timings.items()},
     }
     if plan.trajectory is not None:

@@ -35,6 +35,11 @@ def summary(plan: Plan, paths: dict[str, Path]) -> str:
     if plan.trajectory is not None:
         lines += summary_lines(plan.trajectory, len(plan.order))
     lines.append("timings: " + ", ".join(f"{k} {v:.2f} s" for k, v in plan.timings.items()))
+    if plan.checks:
+        lines.append(
+            f"checks: {plan.checks['configurations']} arm configurations tested, "
+            f"{plan.checks['distance_queries']} exact distance queries"
+        )
     lines.append(f"wrote {', '.join(str(p) for p in paths.values())}")
     return "\n".join(lines)
 
