@@ -16,7 +16,9 @@ waiting leaves its workers running their current task after the command exits. S
 Workers are *spawned* (a fresh interpreter, never a fork: coal and Pinocchio run OpenMP thread
 pools, which do not survive a fork). The block gets a :class:`PoolExecutor`, a
 ``concurrent.futures`` executor over the pool, so code written for an executor (the study also
-takes Dask's) runs on it unchanged.
+takes Dask's) runs on it unchanged. An initializer that raises makes the pool start the worker
+again and again (multiprocessing's behaviour): give it only work that cannot fail on a scene
+that loaded.
 """
 
 from __future__ import annotations
