@@ -316,3 +316,11 @@ def test_a_mesh_obstacle_file_is_read_only_if_regular_and_bounded(tmp_path, caps
     assert code == 2
     why = "is not a regular file" if kind == "fifo" else "more than the 64 MiB allowed"
     assert_one_line(err, f"{scene}: obstacles[0].file: mesh {mesh} ", why)
+
+
+def test_set_samples_are_sized_before_the_sets_are_sampled(tmp_path, capsys):
+    # 1 000 000 samples took 1.83 GB and 141 s for one target; now over the 2 GiB budget
+    scene = write_scene(tmp_path, lambda d: d.update(plan={"set_samples": 1_000_000}))
+    code, _, err = run_cli(capsys, ["check", scene])
+    assert code == 2
+    assert_one_line(err, "plan.set_samples: 1000000 would take about 2.5 GB", "at most 858993")

@@ -109,12 +109,13 @@ def ik_limits(n_joints: int) -> dict[str, SizeLimit]:
 PLAN_LIMITS: dict[str, SizeLimit] = {
     "set_size": SizeLimit(10_000),
     "set_anchors": SizeLimit(10_000),
-    "set_samples": SizeLimit(1_000_000),
+    "set_samples": SizeLimit(1_000_000, 2_500.0, "per self-motion sample"),
     "free_iterations": SizeLimit(10_000_000, 400.0, "per tree node of a free-motion search"),
     "rescue_seeds": SizeLimit(1_000),
     "max_repairs": SizeLimit(10_000),
 }
-"""Bounds of ``[plan]``'s sizes."""
+"""Bounds of ``[plan]``'s sizes. A self-motion sample of a target's set took 1.8 kB at 1 000 000
+samples on the 5-joint arm (1.83 GB RSS, 2026-12-21); 2.5 kB leaves room for 7 joints."""
 
 STUDY_RUNS = SizeLimit(1_000_000)
 """Most runs per group count of ``swarmplan study``."""
