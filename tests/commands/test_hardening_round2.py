@@ -281,7 +281,9 @@ def test_max_memory_sets_the_budget_of_every_estimate(tmp_path, capsys):
     code, _, err = run_cli(capsys, argv)
     assert code == 2
     assert_one_line(err, "plan.rate_hz: trajectory.csv would hold", "(about 1.07 MB)")
-    three = write_scene(tmp_path, lambda d: d.update(plan={"free_iterations": 100}), "three.toml")
+    three = write_scene(
+        tmp_path, lambda d: d.update(plan={"free_iterations": 100, "set_samples": 16}), "three.toml"
+    )
     argv = ["order", three, "--ants", "3000", "--max-memory", "0.0001"]  # 107 kB
     code, _, err = run_cli(capsys, argv)
     assert code == 2
