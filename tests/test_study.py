@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -202,3 +203,42 @@ def test_unreachable_scheduler_is_a_clear_error(tmp_path, capsys, monkeypatch):
     argv += ["--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "s")]
     assert main(argv) == 2
     assert "cannot reach the Dask scheduler" in capsys.readouterr().err
+
+
+def test_ctrl_c_on_a_dask_cluster_keeps_finished_runs_and_closes_the_client(
+    tmp_path, capsys, monkeypatch
+):
+    distributed = pytest.importorskip("distributed")
+    import swarmplan.commands.study as command
+
+    real = command.run_study
+
+    def interrupted(problem, specs, executor, on_record):
+        def keep_two(record, seen=[]):  # noqa: B006 - a counter across calls
+            on_record(record)
+            seen.append(record)
+            if len(seen) == 2:
+                raise KeyboardInterrupt
+
+        real(problem, specs, executor, keep_two)
+
+    monkeypatch.setattr(command, "run_study", interrupted)
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        out = tmp_path / "dask"
+        argv = ["study", PAPER, "--runs", "3", "--groups", "1,2", "--iterations", "10"]
+        argv += ["--ants", "24", "--scheduler", cluster.scheduler_address, "--out", str(out)]
+        assert main(argv) == 130
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "interrupted; kept 2 finished runs" in err
+        assert len(read_runs(out / "runs.jsonl")) == 2
+        scheduler = cluster.scheduler
+
+        def ours() -> set:  # the scheduler's own pseudo-client stays
+            return set(scheduler.clients) - {"fire-and-forget"}
+
+        deadline = time.monotonic() + 10
+        while (ours() or scheduler.tasks) and time.monotonic() < deadline:
+            time.sleep(0.05)  # the scheduler learns of the closed client asynchronously
+        assert not ours() and not scheduler.tasks  # client gone, runs released; cluster up
