@@ -105,7 +105,7 @@ def test_every_long_stage_of_the_planner_reports_its_steps(tmp_path):
 PROGRESS_LINE = re.compile(r"^swarmplan (ik|plan): \[\w+\] ")
 
 
-@pytest.mark.parametrize("command", ["ik", "plan"])
+@pytest.mark.parametrize("command", ["ik", pytest.param("plan", marks=pytest.mark.slow)])
 def test_a_failing_job_ends_its_progress_with_one_error_line(tmp_path, capsys, command):
     # target 1 is 1.5 m beyond the arm's reach: the job is impossible (exit 1) after the stages
     scene = write_scene(tmp_path, lambda d: d["targets"]["points"].__setitem__(1, [0, 0, 2000]))
