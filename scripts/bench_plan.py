@@ -10,8 +10,9 @@ Scenes: the paper's (at ``link_margin`` 1 mm, where it can be planned), the stoc
 and a generated one of 60 targets among the paper's cylinders (``gen60``,
 :mod:`arm_scenes`, seed 0). Each is planned with both methods, one after the other, in this
 process (so the machine's load is shared); per plan it prints every stage's wall time, the
-total, whether the plan is complete (exit code ``plan`` would give), the executed tour length
-and the joint movement, and per scene the ratio of the two totals. The single method cannot
+total, whether the plan is complete (exit code ``plan`` would give), the executed tour length,
+the joint movement and the exact distance queries the plan made (plan.json's ``checks``), and
+per scene the ratio of the two totals. The single method cannot
 plan most clutter (it exits 1 there; its time is still printed, marked ``x``).
 
 Every plan runs in a child process (the same for both methods), stopped after ``--timeout``
@@ -100,12 +101,13 @@ def _plan_once(name: str, method: str, seed: int, tmp: Path) -> dict:
     try:
         result = plan(scene, seed=seed)
         ok, timings = result.ok, dict(result.timings)
+        queries = result.checks.get("distance_queries", 0)
         length = scene.to_unit(result.tour_length)
         movement = np.rad2deg(result.movement) if result.movement is not None else np.nan
         if result.movement is None:
             movement = result.sequence.total_movement_deg
     except SwarmplanError as error:  # the single method gives up on some scenes
-        ok, timings, length, movement = False, {}, np.nan, np.nan
+        ok, timings, length, movement, queries = False, {}, np.nan, np.nan, None
         log(f"  {name} ({method}): {error}")
     total = time.perf_counter() - t
     log(f"  {name} ({method}): {total:.1f} s, {'complete' if ok else 'NOT complete'}")
@@ -119,6 +121,7 @@ def _plan_once(name: str, method: str, seed: int, tmp: Path) -> dict:
         "length": length,
         "unit": scene.units,
         "movement": movement,
+        "queries": queries,
     }
 
 
@@ -143,6 +146,7 @@ def main() -> int:
     others = sorted({k for r in rows for k in r["timings"]} - set(stages))
     head = f"{'scene':<18} {'method':<7} {'ok':<3}" + "".join(f"{s[:11]:>12}" for s in stages)
     head += f"{'other':>8}{'total s':>9}{'ratio':>7}  {'tour length':>16}  {'movement':>9}"
+    head += f"  {'distances':>10}"
     print(f"wall times [s] per stage, seed {args.seed}; ratio = this total / the sets total")
     print(head)
     sets_total = {}
@@ -160,6 +164,8 @@ def main() -> int:
         ratio = r["total"] / sets_total[r["scene"]]
         line += f"{other:>8.2f}{r['total']:>9.2f}{ratio:>7.2f}"
         line += f"  {r['length']:>12.4f} {r['unit']:<3}  {r['movement']:>7.1f} °"
+        queries = r.get("queries")
+        line += f"  {queries:>10d}" if queries is not None else f"  {'-':>10}"
         print(line)
     print(f"(other stages: {', '.join(others)})")
     return 0
