@@ -19,10 +19,10 @@ the command line starts handling Ctrl-C before Pinocchio, numpy or trimesh load.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from swarmplan.errors import InfeasibleError, SceneError, SwarmplanError
+from swarmplan.lazy import lazy_names
 
 if TYPE_CHECKING:
     from swarmplan.planner import Motion, Plan, plan, write_plan
@@ -61,14 +61,4 @@ _LAZY = {
     "write_plan": "swarmplan.planner",
 }
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'swarmplan' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(globals(), _LAZY)

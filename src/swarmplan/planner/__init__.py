@@ -18,8 +18,9 @@ needs the ordering, ``collide`` the world) does not load the rest, TOPP-RA inclu
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from swarmplan.lazy import lazy_names
 
 if TYPE_CHECKING:
     from swarmplan.planner.pipeline import plan
@@ -38,14 +39,4 @@ _LAZY = {
     "Progress": "swarmplan.planner.stages",
 }
 
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'swarmplan.planner' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_names(globals(), _LAZY)
