@@ -116,7 +116,9 @@ def test_torn_last_line_is_dropped_and_the_run_redone(tmp_path, capsys):
     assert len(read_runs(out / "runs.jsonl")) == 2
 
 
-def test_ctrl_c_keeps_finished_runs(tmp_path, capsys, monkeypatch):
+def _ctrl_c_after_two_runs(monkeypatch):
+    """Make the study command's runs raise KeyboardInterrupt once two have finished; returns the
+    real ``run_study``."""
     import swarmplan.commands.study as command
 
     real = command.run_study
@@ -131,6 +133,13 @@ def test_ctrl_c_keeps_finished_runs(tmp_path, capsys, monkeypatch):
         real(problem, specs, executor, keep_two)
 
     monkeypatch.setattr(command, "run_study", interrupted)
+    return real
+
+
+def test_ctrl_c_keeps_finished_runs(tmp_path, capsys, monkeypatch):
+    import swarmplan.commands.study as command
+
+    real = _ctrl_c_after_two_runs(monkeypatch)
     out = tmp_path / "s"
     argv = ["study", PAPER, "--runs", "3", "--groups", "1,2", *FAST, "--out", str(out)]
     assert main(argv) == 130
@@ -209,20 +218,7 @@ def test_ctrl_c_on_a_dask_cluster_keeps_finished_runs_and_closes_the_client(
     tmp_path, capsys, monkeypatch
 ):
     distributed = pytest.importorskip("distributed")
-    import swarmplan.commands.study as command
-
-    real = command.run_study
-
-    def interrupted(problem, specs, executor, on_record):
-        def keep_two(record, seen=[]):  # noqa: B006 - a counter across calls
-            on_record(record)
-            seen.append(record)
-            if len(seen) == 2:
-                raise KeyboardInterrupt
-
-        real(problem, specs, executor, keep_two)
-
-    monkeypatch.setattr(command, "run_study", interrupted)
+    _ctrl_c_after_two_runs(monkeypatch)
     with distributed.LocalCluster(
         n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
     ) as cluster:
