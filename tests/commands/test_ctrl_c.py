@@ -40,7 +40,9 @@ def _default_sigint() -> None:
 pytestmark = pytest.mark.usefixtures("python_handles_sigint")  # in this process too
 
 
-def start(argv: list[str], cwd: Path) -> subprocess.Popen:
+def start(argv: list[str], cwd: Path, new_group: bool = False) -> subprocess.Popen:
+    """``swarmplan`` in a subprocess (``new_group``: leading its own process group, as a
+    terminal's foreground job)."""
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen(
         [sys.executable, "-m", "swarmplan.cli", *argv],
@@ -50,6 +52,7 @@ def start(argv: list[str], cwd: Path) -> subprocess.Popen:
         cwd=cwd,
         env=env,
         preexec_fn=_default_sigint,
+        start_new_session=new_group,
     )
 
 
@@ -157,17 +160,7 @@ def _running_in_group(pgid: int) -> list[str]:
 )
 def test_ctrl_c_to_the_group_stops_the_workers_with_one_line(tmp_path, argv, at_work):
     # a terminal sends Ctrl-C to the whole foreground group: the command and its 2 workers
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    process = subprocess.Popen(
-        [sys.executable, "-m", "swarmplan.cli", *argv, "--out", str(tmp_path / "o"), "--progress"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        cwd=tmp_path,
-        env=env,
-        preexec_fn=_default_sigint,
-        start_new_session=True,
-    )
+    process = start([*argv, "--out", str(tmp_path / "o"), "--progress"], tmp_path, new_group=True)
     assert process.stderr is not None
     for line in process.stderr:
         if at_work in line:

@@ -30,12 +30,18 @@ from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
-from ompl import base as ob
-from ompl import geometric as og
-from ompl import util as ou
+
+from swarmplan.io.interrupts import held_interrupts
 
 if TYPE_CHECKING:
     from swarmplan.planner.motions.free_settings import FreeMotionSettings
+
+# A Ctrl-C while the nanobind extension initialises aborts the process ("terminate called
+# after throwing an instance of 'nanobind::python_error'", signal 6): hold it until OMPL is in.
+with held_interrupts():
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
 
 _OMPL_LOCK = threading.RLock()
 _OMPL_SEED_MODULUS = 2_147_483_562  # seeds 1..2**31-2 (ranlux24_base reduces seeds mod 2147483563)
